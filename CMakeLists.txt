@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(coop VERSION 0.1.0 LANGUAGES C CXX ASM)
+
+# Host builds: the library, HAL, POSIX platform, tests, tools and benchmarks.
+# Board builds (toolchain file sets COOP_BOARD): the library and the board images.
+option(COOP_BUILD_TESTS "Build the CppUTest suites" ON)
+option(COOP_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+set(COOP_BOARD "" CACHE STRING "Board to build images for (empty: host build)")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(core)
+
+if(COOP_BOARD)
+  add_subdirectory(platform)
+  if(COOP_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests/board)
+  endif()
+else()
+  add_subdirectory(hal)
+  add_subdirectory(platform)
+  add_subdirectory(tools)
+  if(COOP_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  endif()
+endif()
+
+include(cmake/CoopInstall.cmake)

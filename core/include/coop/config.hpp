@@ -1,0 +1,53 @@
+// coop compile-time configuration: every capacity and rate of the core lives here.
+// Nothing in core/ sizes a buffer from anywhere else.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace coop {
+
+/// The scalar type of every computation in the core (SI units throughout).
+using Scalar = double;
+
+namespace config {
+
+// --- robot -------------------------------------------------------------------------------------
+inline constexpr std::size_t kArms = 2;            ///< bimanual system: arm 1 and arm 2
+inline constexpr std::size_t kJointsPerArm = 7;    ///< KUKA LWR-4
+inline constexpr std::size_t kJoints = kArms * kJointsPerArm;  ///< 14
+inline constexpr std::size_t kTaskDim = 12;        ///< absolute (6) + relative (6) task space, eq. (18)
+
+// --- timing ------------------------------------------------------------------------------------
+inline constexpr Scalar kControlPeriod_s = 0.001;  ///< 1 kHz torque loop
+inline constexpr std::size_t kControlRate_Hz = 1000;
+
+// --- DMP (paper section II; defaults of the paper's group, docs/dmp.md) ---------------------------
+inline constexpr std::size_t kShapeKernels = 25;   ///< N in (7)-(9)
+inline constexpr std::size_t kSpeedKernels = 15;   ///< M in (10)
+inline constexpr Scalar kAlphaZ = 48.0;            ///< alpha_z
+inline constexpr Scalar kBetaZ = kAlphaZ / 4.0;    ///< beta_z = alpha_z / 4: critically damped
+inline constexpr Scalar kAlphaX = 2.0;             ///< alpha_x of the phase (6)
+
+// --- demonstration buffer ---------------------------------------------------------------------
+/// A kinesthetic demonstration is recorded at 250 Hz (every 4th control tick): human guiding has
+/// no content above ~10 Hz, so 250 Hz over-samples it 25x while a 60 s demonstration of both
+/// absolute and relative pose fits the board's RAM. Capacity: 60 s.
+inline constexpr std::size_t kDemoDecimation = 4;
+inline constexpr Scalar kDemoSampleRate_Hz = Scalar(kControlRate_Hz) / Scalar(kDemoDecimation);
+inline constexpr std::size_t kDemoCapacity = 15000;  ///< samples = 60 s at 250 Hz
+
+// --- adaptation (paper section IV) --------------------------------------------------------------
+/// Phase bins of the adaptation grid x_k = exp(-alpha_x k / (B - 1)), k = 0..B-1: uniform in
+/// nominal time (nu = 1), covering x in [exp(-alpha_x), 1].
+inline constexpr std::size_t kPhaseBins = 1000;
+/// Kernels of the RBF encoding of the 6 unique covariance coefficients (eq. 31).
+inline constexpr std::size_t kCovarianceKernels = kShapeKernels;
+/// Work budget of one re-encoding slice: at most this many phase samples per control tick.
+inline constexpr std::size_t kEncodeSamplesPerSlice = 50;
+
+// --- skill store -------------------------------------------------------------------------------
+inline constexpr std::size_t kSkillBlobCapacity = 16384;  ///< bytes
+
+}  // namespace config
+}  // namespace coop

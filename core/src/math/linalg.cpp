@@ -1,0 +1,81 @@
+#include "coop/math/linalg.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+namespace coop {
+
+Mat3 spd_sqrt(const Mat3& A) noexcept {  // used by (37): D = 2 sqrt(K)
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(symmetrised(A), Eigen::ComputeEigenvectors);
+  Vec3 s = es.eigenvalues();
+  for (int i = 0; i < 3; ++i) s(i) = (s(i) > Scalar(0)) ? std::sqrt(s(i)) : Scalar(0);
+  const Mat3& V = es.eigenvectors();
+  return symmetrised(V * s.asDiagonal() * V.transpose());
+}
+
+namespace {
+
+Mat3 frame_from_tangent(const Vec3& t) noexcept {
+  // The base axis least aligned with t gives a well-conditioned cross product.
+  const Vec3 a = t.cwiseAbs();
+  Vec3 e = Vec3::UnitX();
+  if (a.y() <= a.x() && a.y() <= a.z()) e = Vec3::UnitY();
+  else if (a.z() <= a.x() && a.z() <= a.y()) e = Vec3::UnitZ();
+  const Vec3 b = t.cross(e).normalized();
+  const Vec3 n = b.cross(t);
+  Mat3 R;
+  R.col(0) = n;
+  R.col(1) = b;
+  R.col(2) = t;
+  return R;
+}
+
+}  // namespace
+
+bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar eps_v, Scalar eps_va) noexcept {
+  // eq. (33): t = v/|v|, b = v x a / |v x a|, n = b x t; suspended for slow or straight motion.
+  const Scalar vn = v.norm();
+  if (!(vn >= eps_v) || !v.allFinite() || !a.allFinite()) {  // also catches NaN
+    frame.last_suspended = true;
+    return false;
+  }
+  const Vec3 t = v / vn;
+  const Vec3 va = v.cross(a);
+  const Scalar van = va.norm();
+  if (!(van >= eps_va)) {
+    // Straight motion: the normal is undefined, so n and b are kept (suspended) but the tangent
+    // follows v, so the direction of motion always gets the along-path stiffness. The kept n is
+    // re-orthogonalised against the new t (parallel transport); exactly the old frame on a line.
+    if (!frame.has_frame) {
+      frame.R_bp = frame_from_tangent(t);
+      frame.has_frame = true;
+    } else {
+      const Vec3 n_old = frame.R_bp.col(0);
+      const Vec3 b_old = frame.R_bp.col(1);
+      Vec3 n = n_old - n_old.dot(t) * t;
+      Vec3 b;
+      if (n.norm() > Scalar(0.5)) {
+        n.normalize();
+        b = t.cross(n);
+      } else {  // n nearly along the new tangent: transport b instead
+        b = (b_old - b_old.dot(t) * t).normalized();
+        n = b.cross(t);
+      }
+      frame.R_bp.col(0) = n;
+      frame.R_bp.col(1) = b;
+      frame.R_bp.col(2) = t;
+    }
+    frame.last_suspended = true;
+    return false;
+  }
+  const Vec3 b = va / van;
+  const Vec3 n = b.cross(t);
+  frame.R_bp.col(0) = n;
+  frame.R_bp.col(1) = b;
+  frame.R_bp.col(2) = t;
+  frame.has_frame = true;
+  frame.last_suspended = false;
+  return true;
+}
+
+}  // namespace coop

@@ -1,0 +1,1 @@
+# hal: filled by later issues

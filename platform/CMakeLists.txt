@@ -1,0 +1,1 @@
+# platform: filled by later issues

@@ -1,0 +1,1 @@
+# tools: filled by later issues
