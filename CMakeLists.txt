@@ -6,6 +6,7 @@ project(coop VERSION 0.1.0 LANGUAGES C CXX ASM)
 option(COOP_BUILD_TESTS "Build the CppUTest suites" ON)
 option(COOP_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 set(COOP_BOARD "" CACHE STRING "Board to build images for (empty: host build)")
+set(COOP_SANITIZERS "" CACHE STRING "Host builds only: -fsanitize list, e.g. address,undefined (preset host-debug)")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +15,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Sanitizers apply to everything of a host build (core, tests, tools), so a finding fails its test.
+if(COOP_SANITIZERS)
+  if(COOP_BOARD)
+    message(FATAL_ERROR "COOP_SANITIZERS is for host builds only")
+  endif()
+  add_compile_options(-fsanitize=${COOP_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${COOP_SANITIZERS})
+endif()
 
 add_subdirectory(core)
 
