@@ -1,0 +1,69 @@
+// Stiffness adaptation in the path operational space, eq. (33)-(37).
+//
+// Frame convention (docs/math.md, docs/adaptation.md): R_bp = [n b t] has the path frame's axes as columns in
+// tau_b (x_b = R_bp x_p). Then (34)-(35) read
+//   Sigma_path = R_bp^T Sigma_ap R_bp,
+//   K_ap = R_bp diag(k_n, k_b, k_a,z) R_bp^T,   k_n = k_a,o rho / (Sigma_path,xx + eps), k_b likewise with yy,
+// so t^T K_ap t = k_a,z exactly, whatever the frame.
+//
+// Smoothness: the two across-path gains (k_n, k_b) are rate-limited (|dk/dt| <= max_rate) in the path frame and
+// K_ap is rebuilt every tick from the current frame, so a change of variance, speed or frame never steps the
+// torque, and the tangent keeps k_a,z at every tick.
+#pragma once
+
+#include "coop/math/linalg.hpp"
+#include "coop/math/types.hpp"
+#include "coop/status.hpp"
+
+namespace coop {
+
+struct StiffnessParams {
+  Scalar k_ao = 0.02;        ///< k_a,o [N m]: across-path gain constant; k_a,o / (Sigma + eps) is N/m
+  Scalar k_az = 100.0;       ///< k_a,z [N/m]: constant, low stiffness along the path (the person sets the pace)
+  Scalar eps = 1.0e-5;       ///< epsilon [m^2]: caps the across-path stiffness at k_a,o rho_max / eps = 2000 N/m
+  Scalar s0 = 1.9e-4;        ///< s_0 [m^2]: initial covariance s_0 I gives k_a,o / (s_0 + eps) = 100 N/m
+  Scalar v0 = 0.1;           ///< v_0 [m/s]: low/high speed threshold (paper)
+  Scalar gamma1 = 0.45;      ///< gamma_1: range of rho, rho in [gamma_2, gamma_2 + 2 gamma_1] = [0.1, 1]
+  Scalar gamma2 = 0.1;       ///< gamma_2: lower bound of rho (slow motion keeps 10 % of the stiffness)
+  Scalar gamma3 = 0.02;      ///< gamma_3 [m/s]: width of the tanh transition around v_0
+  Scalar eps_v = 1.0e-3;     ///< path-frame suspension: |v| below this [m/s] keeps the frame
+  Scalar eps_va = 1.0e-4;    ///< path-frame suspension: |v x a| below this [m^2/s^3] keeps the normal
+  Scalar max_rate = 5000.0;  ///< [N/m/s]: rate limit of the across-path gains
+  Scalar k_min = 1.0;        ///< [N/m]: floor of the across-path gains
+};
+
+/// Checks ranges: all positive and finite, gamma1, gamma2 > 0, s0 > 0.
+[[nodiscard]] Status validate(const StiffnessParams& params) noexcept;
+
+/// (36): rho = gamma_1 (1 + tanh((v_a - v_0) / gamma_3)) + gamma_2.
+[[nodiscard]] Scalar speed_switch(const StiffnessParams& params, Scalar v_a) noexcept;
+
+/// (34)-(35) without rate limiting: the across-path gains (k_n, k_b) for covariance Sigma_ap (tau_b) in frame
+/// R_bp at speed switch rho.
+void across_path_gains(const StiffnessParams& params, const Mat3& R_bp, const Mat3& Sigma_ap, Scalar rho,
+                       Scalar& k_n, Scalar& k_b) noexcept;
+
+/// K_ap = R_bp diag(k_n, k_b, k_z) R_bp^T and D_ap = 2 sqrt(K_ap) (37) = R_bp diag(2 sqrt k) R_bp^T.
+void path_gains(const Mat3& R_bp, Scalar k_n, Scalar k_b, Scalar k_z, Mat3& K_ap, Mat3& D_ap) noexcept;
+
+/// Per-tick state of the stiffness adaptation.
+struct StiffnessState {
+  PathFrame frame;
+  Scalar k_n = 100.0;  ///< current (rate-limited) across-path gains [N/m]
+  Scalar k_b = 100.0;
+  Scalar rho = 1.0;
+  Scalar v_a = 0.0;
+  Mat3 K_ap = Mat3::Identity() * 100.0;
+  Mat3 D_ap = Mat3::Identity() * 20.0;
+};
+
+/// Reset to the initial gains k_a,o / (s_0 + eps) across and k_a,z along (identity frame).
+void reset(StiffnessState& state, const StiffnessParams& params) noexcept;
+
+/// One tick of (33)-(37): path frame from the DMP's velocity v and acceleration a of p_a,l, v_a = |v|, rho,
+/// target gains from Sigma_ap(x), rate limit over dt, K_ap and D_ap. Non-finite inputs keep the previous gains
+/// and return kNonFinite.
+[[nodiscard]] Status update_stiffness(StiffnessState& state, const StiffnessParams& params, const Vec3& v,
+                                      const Vec3& a, const Mat3& Sigma_ap, Scalar dt) noexcept;
+
+}  // namespace coop

@@ -1,0 +1,89 @@
+#include "coop/adapt/repetition_update.hpp"
+
+#include <cmath>
+
+#include "coop/math/quaternion.hpp"
+
+namespace coop {
+
+Status RepetitionUpdate::begin(const PhaseSampler& sampler, const CovarianceModel& position_covariance,
+                               const CovarianceModel& orientation_covariance, Scalar zeta,
+                               bool track_orientation_variance) noexcept {
+  if (!std::isfinite(zeta) || zeta < Scalar(0) || zeta > Scalar(1)) return Status::kInvalidArgument;
+  if (!sampler.complete()) return Status::kNotReady;
+  if (!position_covariance.weights.allFinite() || !orientation_covariance.weights.allFinite()) {
+    return Status::kNonFinite;
+  }
+  sampler_ = &sampler;
+  cov_p_ = position_covariance;
+  cov_o_ = orientation_covariance;
+  zeta_ = zeta;
+  track_o_ = track_orientation_variance;
+  next_bin_ = 0;
+  max_dp_ = 0;
+  rhs_p_.setZero();
+  rhs_o_.setZero();
+  active_ = true;
+  return Status::kOk;
+}
+
+Status RepetitionUpdate::step(const PhaseTable& table, std::size_t max_bins, bool& done) noexcept {
+  done = false;
+  if (!active_) return Status::kWrongState;
+  const std::size_t end = (next_bin_ + max_bins < GridTrajectory::kBins) ? next_bin_ + max_bins : GridTrajectory::kBins;
+  for (std::size_t k = next_bin_; k < end; ++k) {
+    const PhaseBinMean m = sampler_->mean(k);
+    const Vec3 dp = m.p_m - m.p_l;                                             // Delta p, before the update
+    next_.p[k] = m.p_l + zeta_ * dp;                                           // (30)
+    const Mat3 Sigma = (Scalar(1) - zeta_) * cov_p_.at_grid(table, k) + zeta_ * dp * dp.transpose();  // (31)
+    const Vec3 omega = orientation_error(m.q_m, m.q_l);                        // (32): 2 log(q_m * conj(q_l))
+    next_.q[k] = (quat_from_rotation_vector(zeta_ * omega) * m.q_l).normalized();  // exp(zeta omega / 2) * q_l
+    if (k > 0) next_.q[k] = same_hemisphere(next_.q[k], next_.q[k - 1]);
+    next_.nu[k] = m.nu;                                                        // (38), sampled on the tick
+    CovarianceCoeffs c;
+    Status s = covariance_to_coeffs(Sigma, c);
+    if (!ok(s)) {
+      active_ = false;
+      return s;
+    }
+    CovarianceFit::add(table, k, c.transpose(), rhs_p_);
+    if (track_o_) {
+      const Mat3 Sigma_o = (Scalar(1) - zeta_) * cov_o_.at_grid(table, k) + zeta_ * omega * omega.transpose();
+      s = covariance_to_coeffs(Sigma_o, c);
+      if (!ok(s)) {
+        active_ = false;
+        return s;
+      }
+      CovarianceFit::add(table, k, c.transpose(), rhs_o_);
+    }
+    if (!next_.p[k].allFinite() || !next_.q[k].coeffs().allFinite() || !std::isfinite(next_.nu[k])) {
+      active_ = false;
+      return Status::kNonFinite;
+    }
+    const Scalar dpn = dp.norm();
+    if (dpn > max_dp_) max_dp_ = dpn;
+  }
+  next_bin_ = end;
+  done = (next_bin_ == GridTrajectory::kBins);
+  return Status::kOk;
+}
+
+Status RepetitionUpdate::finish(const CovarianceFit& fit, CovarianceModel& position_covariance,
+                                CovarianceModel& orientation_covariance) noexcept {
+  if (!active_ || next_bin_ != GridTrajectory::kBins) return Status::kWrongState;
+  CovarianceFit::Weights w_p, w_o;
+  Status s = fit.solve(rhs_p_, w_p);
+  if (!ok(s)) return s;
+  if (track_o_) {
+    s = fit.solve(rhs_o_, w_o);
+    if (!ok(s)) return s;
+  } else {
+    w_o = cov_o_.weights;
+  }
+  position_covariance.weights = w_p;
+  orientation_covariance.weights = w_o;
+  active_ = false;
+  return Status::kOk;
+}
+
+}  // namespace coop
