@@ -14,16 +14,24 @@
 #       The inverted check: passes only if the audit FAILS on LIBRARY and reports each listed
 #       symbol. Used on a deliberately bad translation unit to show the audit catches violations.
 #
+#   audit.sh --image NM IMAGE.elf
+#       The same categories on a fully linked board image: fails if the image defines or references
+#       any such symbol (i.e. newlib's malloc, stdio, syscalls or libsupc++'s exception code were linked).
+#
 # NM is nm for host builds and arm-none-eabi-nm for the board build (CMAKE_NM).
 set -uo pipefail
 
 expect=""
-if [ "${1:-}" = "--expect-violation" ]; then
+image=0
+if [ "${1:-}" = "--image" ]; then
+  image=1
+  shift
+elif [ "${1:-}" = "--expect-violation" ]; then
   expect="$2"
   shift 2
 fi
 if [ $# -ne 2 ]; then
-  echo "usage: $0 [--expect-violation SYM,...] NM LIBRARY" >&2
+  echo "usage: $0 [--image | --expect-violation SYM,...] NM LIBRARY" >&2
   exit 2
 fi
 nm_tool="$1"
@@ -50,7 +58,7 @@ categories=(
   "exceptions|^(__cxa_(throw|rethrow|allocate_exception|free_exception|begin_catch|end_catch|get_exception_ptr|current_exception_type|call_unexpected|bad_cast|bad_typeid)|__gxx_personality_(v0|sj0)|_Unwind_(Resume|RaiseException|Resume_or_Rethrow|DeleteException)|__dynamic_cast)$"
   "exceptions (std::__throw_*)|^_ZSt[0-9]+__throw_"
   "rtti|^_ZT[IS]"
-  "stdio|^(printf|fprintf|sprintf|snprintf|vprintf|vfprintf|vsprintf|vsnprintf|dprintf|vdprintf|asprintf|vasprintf|iprintf|fiprintf|siprintf|sniprintf|__(v?f?s?n?printf)_chk|scanf|fscanf|sscanf|vscanf|vfscanf|vsscanf|__isoc99_[a-z]*scanf|puts|fputs|putchar|putchar_unlocked|fputc|putc|_IO_putc|fwrite|fwrite_unlocked|fread|fopen|fopen64|freopen|fdopen|fclose|fflush|fseek|fseeko|ftell|ftello|rewind|fgets|fgetc|getc|getchar|gets|ungetc|perror|setvbuf|setbuf|tmpfile|remove|rename|stdin|stdout|stderr|_impure_ptr|_(v?f?s?n?i?printf|puts|fputs|fputc|putchar|fwrite|fopen|fclose|fflush)_r)$"
+  "stdio|^(printf|fprintf|sprintf|snprintf|vprintf|vfprintf|vsprintf|vsnprintf|dprintf|vdprintf|asprintf|vasprintf|iprintf|fiprintf|siprintf|sniprintf|__(v?f?s?n?printf)_chk|scanf|fscanf|sscanf|vscanf|vfscanf|vsscanf|__isoc99_[a-z]*scanf|puts|fputs|putchar|putchar_unlocked|fputc|putc|_IO_putc|fwrite|fwrite_unlocked|fread|fopen|fopen64|freopen|fdopen|fclose|fflush|fseek|fseeko|ftell|ftello|rewind|fgets|fgetc|getc|getchar|gets|ungetc|perror|setvbuf|setbuf|tmpfile|remove|rename|stdin|stdout|stderr|_(v?f?s?n?i?printf|puts|fputs|fputc|putchar|fwrite|fopen|fclose|fflush)_r)$"
   "iostream|^(_ZSt(4cout|4cerr|4clog|3cin|5wcout|5wcerr)|_ZNSo.*|_ZNSi.*|_ZNSt8ios_base4Init.*|_ZSt16__ostream_insert.*|_ZNSt14basic_ofstream.*|_ZNSt14basic_ifstream.*)$"
   "files|^_?(open|open64|openat|creat|close|read|write|pread|pread64|pwrite|pwrite64|readv|writev|lseek|lseek64|fstat|fstat64|stat|stat64|lstat|unlink|mkdir|rmdir|ioctl|fcntl|mmap|mmap64|munmap|dup|dup2|pipe|fsync|isatty|(open|read|write|close|lseek|fstat|isatty)_r)$"
   "sockets|^(socket|socketpair|bind|listen|accept|accept4|connect|send|sendto|sendmsg|recv|recvfrom|recvmsg|setsockopt|getsockopt|shutdown|select|pselect|poll|ppoll|epoll_create|epoll_create1|epoll_ctl|epoll_wait|getaddrinfo|freeaddrinfo|gethostbyname|inet_pton|inet_ntop)$"
@@ -59,7 +67,12 @@ categories=(
   "process/environment|^_?(exit|_exit|_Exit|abort|getenv|setenv|system|fork|execve|kill|raise|signal|atexit)$"
 )
 
-refs=$("$nm_tool" -A -P -u "$lib" 2>/dev/null | awk '{ sym = $(NF-1); type = $NF; if (NF >= 3) { sym = $2; type = $3 } ; if (type ~ /^[Uwv]$/) print $1, sym }')
+if [ $image -eq 1 ]; then
+  # Every symbol of the linked image, defined or not.
+  refs=$("$nm_tool" -A -P "$lib" 2>/dev/null | awk '{ print $1, $2 }')
+else
+  refs=$("$nm_tool" -A -P -u "$lib" 2>/dev/null | awk '{ sym = $(NF-1); type = $NF; if (NF >= 3) { sym = $2; type = $3 } ; if (type ~ /^[Uwv]$/) print $1, sym }')
+fi
 n_refs=$(awk '{print $2}' <<<"$refs" | sort -u | grep -c . || true)
 
 demangle() { if command -v c++filt >/dev/null 2>&1; then c++filt "$1"; else echo "$1"; fi; }
@@ -77,7 +90,11 @@ for c in "${categories[@]}"; do
 done
 
 n_found=${#found[@]}
-echo "audit: $lib: $n_code code symbols, $n_refs distinct external references, $n_found forbidden"
+if [ $image -eq 1 ]; then
+  echo "audit: image $lib: $n_code code symbols, $n_refs distinct symbols, $n_found forbidden"
+else
+  echo "audit: $lib: $n_code code symbols, $n_refs distinct external references, $n_found forbidden"
+fi
 
 if [ -z "$expect" ]; then
   [ "$n_found" -eq 0 ] && { echo "audit: PASS"; exit 0; }

@@ -1,0 +1,190 @@
+/* Startup of the mps2-an500 board (Cortex-M7, FPv5-D16): vector table, reset handler, fault
+ * handlers. Memory layout and symbols: linker/mps2_an500.ld.
+ *
+ * Reset: enable the FPU (CPACR, before any floating-point instruction can run), copy .data from
+ * flash, zero .buffers and .bss, paint the stack, enable the separate fault exceptions, run the
+ * constructors (__libc_init_array; _init/_fini are defined here because -nostartfiles drops crti),
+ * call main and end with its return value through semihosting (coop_platform_exit).
+ * Faults: report the fault, the stacked PC/LR and the fault status registers over semihosting,
+ * then exit with code 128 + exception number (HardFault: 131, MemManage 132, BusFault 133,
+ * UsageFault 134), so QEMU stops and the test fails. */
+#include <stdint.h>
+#include <string.h>
+
+#include "coop/platform/console.h"
+#include "semihosting.h"
+
+extern uint32_t __stack_start[], __stack_guard_end[], __stack_top[];
+extern uint32_t __data_start[], __data_end[], __data_load[];
+extern uint32_t __buffers_start[], __buffers_end[];
+extern uint32_t __bss_start[], __bss_end[];
+
+extern int main(void);
+extern void __libc_init_array(void);
+
+#define COOP_STACK_PAINT 0x5AFEC0DEu
+
+/* System control block registers (ARMv7-M ARM, B3.2). */
+#define SCB_CPACR (*(volatile uint32_t*)0xE000ED88u)
+#define SCB_SHCSR (*(volatile uint32_t*)0xE000ED24u)
+#define SCB_CCR (*(volatile uint32_t*)0xE000ED14u)
+#define SCB_CFSR (*(volatile uint32_t*)0xE000ED28u)
+#define SCB_HFSR (*(volatile uint32_t*)0xE000ED2Cu)
+#define SCB_MMFAR (*(volatile uint32_t*)0xE000ED34u)
+#define SCB_BFAR (*(volatile uint32_t*)0xE000ED38u)
+
+/* newlib's __libc_init_array calls _init, __libc_fini_array calls _fini; nothing to do in either. */
+void _init(void) {}
+void _fini(void) {}
+
+/* Static destructors are never run on the board (the image ends with coop_platform_exit); recording
+ * them would pull newlib's exit machinery. __dso_handle normally comes from crtbegin.o. */
+void* __dso_handle = 0;
+int __cxa_atexit(void (*destructor)(void*), void* object, void* dso) {
+  (void)destructor;
+  (void)object;
+  (void)dso;
+  return 0;
+}
+
+/* A pure virtual call is a program error: report it like a fault. */
+void __cxa_pure_virtual(void) {
+  coop_platform_write("\ncoop board: pure virtual function called\n");
+  coop_platform_exit(127);
+}
+
+__attribute__((noreturn, used)) void coop_reset_continue(void) {
+  /* The FPU is on (Reset_Handler); memcpy/memset may use it. */
+  memcpy(__data_start, __data_load, (size_t)((char*)__data_end - (char*)__data_start));
+  memset(__buffers_start, 0, (size_t)((char*)__buffers_end - (char*)__buffers_start));
+  memset(__bss_start, 0, (size_t)((char*)__bss_end - (char*)__bss_start));
+
+  /* Paint the unused stack below the current frame, for the high-water mark and the guard band. */
+  uint32_t* sp;
+  __asm volatile("mov %0, sp" : "=r"(sp));
+  for (volatile uint32_t* p = __stack_start; p < sp - 16; ++p) *p = COOP_STACK_PAINT;
+
+  /* MemManage, BusFault and UsageFault report as themselves instead of escalating to HardFault;
+   * integer division by zero traps. */
+  SCB_SHCSR |= (1u << 16) | (1u << 17) | (1u << 18);
+  SCB_CCR |= (1u << 4);
+  __asm volatile("dsb\n\tisb" ::: "memory");
+
+  __libc_init_array();
+  const int code = main();
+  coop_platform_exit(code);
+}
+
+/* Entry at reset. Naked so that no compiler-generated code (which may use VFP registers) runs before
+ * the FPU is enabled: CPACR |= full access to CP10 and CP11 (0xF << 20), then dsb/isb. */
+__attribute__((naked, noreturn)) void Reset_Handler(void) {
+  __asm volatile(
+      "ldr r0, =0xE000ED88\n\t"
+      "ldr r1, [r0]\n\t"
+      "orr r1, r1, #(0xF << 20)\n\t"
+      "str r1, [r0]\n\t"
+      "dsb\n\t"
+      "isb\n\t"
+      "b coop_reset_continue\n\t");
+}
+
+size_t coop_platform_stack_size(void) { return (size_t)((char*)__stack_top - (char*)__stack_start); }
+
+size_t coop_platform_stack_used(void) {
+  const uint32_t* p = __stack_start;
+  while (p < __stack_top && *p == COOP_STACK_PAINT) ++p;
+  return (size_t)((const char*)__stack_top - (const char*)p);
+}
+
+int coop_platform_stack_guard_touched(void) {
+  for (const uint32_t* p = __stack_start; p < __stack_guard_end; ++p) {
+    if (*p != COOP_STACK_PAINT) return 1;
+  }
+  return 0;
+}
+
+/* ---- faults ---------------------------------------------------------------------------------- */
+
+static void put_hex(char* out, uint32_t v) {
+  out[0] = '0';
+  out[1] = 'x';
+  for (int i = 0; i < 8; ++i) out[2 + i] = "0123456789abcdef"[(v >> (28 - 4 * i)) & 0xFu];
+  out[10] = '\0';
+}
+
+static const char* exception_name(uint32_t number) {
+  switch (number) {
+    case 2: return "NMI";
+    case 3: return "HardFault";
+    case 4: return "MemManage";
+    case 5: return "BusFault";
+    case 6: return "UsageFault";
+    case 11: return "SVCall";
+    case 12: return "DebugMonitor";
+    case 14: return "PendSV";
+    case 15: return "SysTick";
+    default: return number >= 16 ? "external interrupt" : "reserved exception";
+  }
+}
+
+/* frame: the exception stack frame (r0-r3, r12, lr, pc, xpsr); number: IPSR. */
+__attribute__((noreturn, used)) void coop_fault_report(const uint32_t* frame, uint32_t number) {
+  char hex[11];
+  coop_platform_write("\ncoop board: FAULT ");
+  coop_platform_write(exception_name(number));
+  coop_platform_write(" (exception ");
+  put_hex(hex, number);
+  coop_platform_write(hex);
+  coop_platform_write(")\n  pc   ");
+  put_hex(hex, frame[6]);
+  coop_platform_write(hex);
+  coop_platform_write("\n  lr   ");
+  put_hex(hex, frame[5]);
+  coop_platform_write(hex);
+  coop_platform_write("\n  cfsr ");
+  put_hex(hex, SCB_CFSR);
+  coop_platform_write(hex);
+  coop_platform_write("\n  hfsr ");
+  put_hex(hex, SCB_HFSR);
+  coop_platform_write(hex);
+  coop_platform_write("\n  mmfar ");
+  put_hex(hex, SCB_MMFAR);
+  coop_platform_write(hex);
+  coop_platform_write("\n  bfar ");
+  put_hex(hex, SCB_BFAR);
+  coop_platform_write(hex);
+  coop_platform_write("\n");
+  coop_platform_exit((int)(128u + (number & 0x7Fu)));
+}
+
+/* Every exception other than reset: pass the active stack's frame and the exception number. */
+__attribute__((naked, noreturn)) void Fault_Handler(void) {
+  __asm volatile(
+      "tst lr, #4\n\t"
+      "ite eq\n\t"
+      "mrseq r0, msp\n\t"
+      "mrsne r0, psp\n\t"
+      "mrs r1, ipsr\n\t"
+      "b coop_fault_report\n\t");
+}
+
+typedef void (*coop_vector)(void);
+
+/* ARMv7-M vector table: initial SP, reset, 14 system exceptions, then the board's interrupts
+ * (the AN500 wires 32 to the NVIC; none is used, so all of them report like a fault). */
+__attribute__((section(".vectors"), used)) const coop_vector coop_vector_table[16 + 32] = {
+    (coop_vector)(uintptr_t)__stack_top,  // 0: initial main stack pointer
+    Reset_Handler,                        // 1
+    Fault_Handler,                        // 2: NMI
+    Fault_Handler,                        // 3: HardFault
+    Fault_Handler,                        // 4: MemManage
+    Fault_Handler,                        // 5: BusFault
+    Fault_Handler,                        // 6: UsageFault
+    0, 0, 0, 0,                           // 7-10: reserved
+    Fault_Handler,                        // 11: SVCall
+    Fault_Handler,                        // 12: DebugMonitor
+    0,                                    // 13: reserved
+    Fault_Handler,                        // 14: PendSV
+    Fault_Handler,                        // 15: SysTick
+    [16 ... 47] = Fault_Handler,          // external interrupts
+};

@@ -1,0 +1,15 @@
+# POSIX host platform.
+#  coop::platform        the console interface of platform/include/coop/platform/console.h (stdout, exit)
+#  coop::platform_posix  real-time pacing of the control loop: absolute-deadline clock_nanosleep,
+#                        SCHED_FIFO and mlockall when permitted, late-cycle statistics (docs/simulation.md)
+add_library(coop_platform STATIC console_posix.cpp)
+add_library(coop::platform ALIAS coop_platform)
+target_include_directories(coop_platform PUBLIC ${PROJECT_SOURCE_DIR}/platform/include)
+target_compile_options(coop_platform PRIVATE -Wall -Wextra -Werror)
+
+find_package(Threads REQUIRED)
+add_library(coop_platform_posix STATIC src/periodic_clock.cpp)
+add_library(coop::platform_posix ALIAS coop_platform_posix)
+target_include_directories(coop_platform_posix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(coop_platform_posix PUBLIC coop::hal coop::platform Threads::Threads)
+target_compile_options(coop_platform_posix PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
