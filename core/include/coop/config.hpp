@@ -30,12 +30,15 @@ inline constexpr Scalar kBetaZ = kAlphaZ / 4.0;    ///< beta_z = alpha_z / 4: cr
 inline constexpr Scalar kAlphaX = 2.0;             ///< alpha_x of the phase (6)
 
 // --- demonstration buffer ---------------------------------------------------------------------
-/// A kinesthetic demonstration is recorded at 250 Hz (every 4th control tick): human guiding has
-/// no content above ~10 Hz, so 250 Hz over-samples it 25x while a 60 s demonstration of both
-/// absolute and relative pose fits the board's RAM. Capacity: 60 s.
-inline constexpr std::size_t kDemoDecimation = 4;
+/// A kinesthetic demonstration is recorded at 125 Hz (every 8th control tick): human guiding has no
+/// content above ~5-10 Hz, so 125 Hz over-samples it >= 12x, and the encoder's 3-point differences then
+/// err by (omega h)^2 / 6 < 2e-3 relative at 2 Hz (docs/dmp.md). A DemoBuffer stores a sample in 36 bytes
+/// (double time, float position and quaternion): 7500 samples = 60 s = 270 kB per pose trajectory, so the
+/// absolute and the relative demonstration together (540 kB) fit a Cortex-M7 board's 1 MB of RAM.
+/// Longer or faster data (e.g. a 1 kHz log) is encoded straight from a DemoSource, without the buffer.
+inline constexpr std::size_t kDemoDecimation = 8;
 inline constexpr Scalar kDemoSampleRate_Hz = Scalar(kControlRate_Hz) / Scalar(kDemoDecimation);
-inline constexpr std::size_t kDemoCapacity = 15000;  ///< samples = 60 s at 250 Hz
+inline constexpr std::size_t kDemoCapacity = 7500;  ///< samples = 60 s at 125 Hz
 
 // --- adaptation (paper section IV) --------------------------------------------------------------
 /// Phase bins of the adaptation grid x_k = exp(-alpha_x k / (B - 1)), k = 0..B-1: uniform in
