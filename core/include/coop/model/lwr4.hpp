@@ -1,0 +1,27 @@
+// KUKA LWR-4 parameters: the one place where the numbers live (controller model and simulated plant both
+// come from here; tools/mjcf writes the MuJoCo model from them). Sources are named in core/src/model/lwr4.cpp
+// beside each table and in docs/model.md.
+#pragma once
+
+#include "coop/model/arm_model.hpp"
+
+namespace coop::lwr4 {
+
+inline constexpr Scalar kShoulderHeight_m = Scalar(0.3105);  ///< d_1: mounting surface to shoulder
+inline constexpr Scalar kUpperArm_m = Scalar(0.4);           ///< d_3
+inline constexpr Scalar kForearm_m = Scalar(0.39);           ///< d_5
+inline constexpr Scalar kFlange_m = Scalar(0.078);           ///< wrist centre to flange
+
+/// Joint-level Coulomb and viscous friction of the real arm (Jubien et al. 2014). Not in the controller's
+/// model: a simulated plant may add it so that the controller is tested against a plant that differs.
+struct JointFriction {
+  Scalar coulomb_Nm;
+  Scalar viscous_Nms;
+};
+[[nodiscard]] JointFriction friction(std::size_t joint) noexcept;
+
+/// One LWR-4 arm: DH, inertias, limits; base at the identity of tau_b, TCP = flange, no payload.
+/// Finalized (finalize_arm_model has succeeded).
+[[nodiscard]] ArmModel make_arm_model() noexcept;
+
+}  // namespace coop::lwr4
