@@ -1,1 +1,29 @@
-# hal: filled by later issues
+# hal: the robot port and its transports (docs/robot-port.md, docs/simulation.md).
+#
+#  coop::hal         portable, no heap, core rules: the robot-port interface, the simulation robot port,
+#                    the scene, the model-based plant and the simulated co-worker (host and board)
+#  coop::hal_mujoco  the MuJoCo plant (host only; Debian libmujoco-dev)
+include(CoopCoreRules)
+
+add_library(coop_hal STATIC
+  src/robot_port.cpp
+  sim/coworker.cpp
+  sim/scene.cpp
+  sim/sim_robot_port.cpp
+  sim/model_plant.cpp)
+add_library(coop::hal ALIAS coop_hal)
+target_include_directories(coop_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(coop_hal PUBLIC coop::core)
+coop_apply_core_rules(coop_hal)
+
+if(NOT COOP_BOARD)
+  find_package(mujoco QUIET)
+  if(mujoco_FOUND)
+    add_library(coop_hal_mujoco STATIC sim/mujoco_plant.cpp sim/mujoco_scene.cpp)
+    add_library(coop::hal_mujoco ALIAS coop_hal_mujoco)
+    target_link_libraries(coop_hal_mujoco PUBLIC coop::hal mujoco::mujoco)
+    target_compile_options(coop_hal_mujoco PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+  else()
+    message(STATUS "coop: MuJoCo not found (libmujoco-dev, libqhull-dev): no MuJoCo plant")
+  endif()
+endif()
