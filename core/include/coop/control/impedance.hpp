@@ -1,0 +1,174 @@
+// The bimanual operational-space impedance law of the paper's section III, (23)-(27), for both arms
+// (14 joints), with the robustness a real robot needs: damped inversion of the task-space inertia near
+// singularities, per-joint torque saturation, torque-rate limiting, a finiteness check and a safe
+// fallback. docs/control.md documents every rule; docs/equations.md maps equations to functions.
+//
+//   rho_c = J_e^T M_e (X_c'' - J_e' theta') + H_e N theta_0 + h_e                              (23)
+//   M_e = (J_e H_e^-1 J_e^T)^-1, H_e = blockdiag(H_1, H_2), Jbar_e = H_e^-1 J_e^T M_e, N = I - Jbar_e J_e
+//   theta_0 = -K_n theta'
+//   X_c'' = X_d'' + D e' + K e per block (24)-(27), e_p = p_d - p, e_w = w_d - w,
+//   e_q = 2 log(q_d * conj(q)) = orientation_error(q_d, q)  (docs/math.md)
+//
+// H_e N = H_e - J_e^T M_e J_e = N^T H_e, so the paper's H_e N theta_0 IS the dynamically consistent
+// null-space torque N^T (H_e theta_0): it produces no task acceleration (J_e H_e^-1 N^T = 0).
+//
+// Structure used: H_e^-1 only through the two 7x7 Cholesky factors of H_1, H_2 (no 14x14 inverse),
+// M_e only through a 12x12 Cholesky factor of M_e^-1 (or, when damped, its eigen-decomposition), and
+// the whole torque as J_e^T M_e (X_c'' - J_e' theta' - J_e theta_0) + H_e theta_0 + h_e: one solve.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cstdint>
+
+#include "coop/math/types.hpp"
+#include "coop/model/arm_state.hpp"
+#include "coop/status.hpp"
+#include "coop/task_space/bimanual_task_space.hpp"
+
+namespace coop {
+
+using Mat14x12 = Eigen::Matrix<Scalar, 14, 12>;
+
+/// How K and D of (24)-(27) enter the law.
+enum class StiffnessMode : std::uint8_t {
+  /// The paper's (23)-(24) literally: X_c'' = X_d'' + D e' + K e, multiplied by M_e. The closed loop is
+  /// e'' + D e' + K e = 0 per axis (unit mass, decoupled): K [1/s^2], D [1/s]; D = 2 sqrt(K) is
+  /// critically damped as (37) says. An external task force F displaces by K^-1 M_e^-1 F.
+  kAcceleration = 0,
+  /// Physical stiffness and damping: the law becomes J_e^T (M_e (X_d'' - J_e' theta') + D e' + K e),
+  /// i.e. X_c'' = X_d'' + M_e^-1 (D e' + K e). K [N/m, Nm/rad], D [Ns/m, Nms/rad]. An external force F
+  /// displaces by K^-1 F exactly; the transient follows M_e e'' + D e' + K e = -F.
+  kForce = 1,
+};
+
+/// Gains of (24)-(27) and of the null-space motion theta_0 = -K_n theta'. Units per StiffnessMode.
+/// K_ap, D_ap are full symmetric 3x3 (the adaptation's R_p diag R_p^T); the others are diagonals.
+struct ImpedanceGains {
+  Mat3 K_ap = Mat3::Identity() * Scalar(100);        ///< paper: 100 I "N/m" (initial)
+  Mat3 D_ap = Mat3::Identity() * Scalar(20);         ///< 2 sqrt(K_ap)
+  Vec3 K_aq = Vec3::Constant(Scalar(100));           ///< not in the paper: like K_ap
+  Vec3 D_aq = Vec3::Constant(Scalar(20));            ///< 2 sqrt(K_aq)
+  Vec3 K_rp = Vec3::Constant(Scalar(800));           ///< paper: 800 I "N/m"
+  Vec3 D_rp = Vec3::Constant(Scalar(56.568542494923804));  ///< 2 sqrt(800)
+  Vec3 K_rq = Vec3::Constant(Scalar(800));           ///< not in the paper: stiff like K_rp
+  Vec3 D_rq = Vec3::Constant(Scalar(56.568542494923804));  ///< 2 sqrt(800)
+  Vec14 K_n = Vec14::Constant(Scalar(10));           ///< null-space damping [1/s]: theta_0 = -K_n theta'
+};
+
+/// Desired motion of one task subspace (absolute: tau_b; relative: frame 1, like p_r and omega_r).
+struct TaskReference {
+  Vec3 p = Vec3::Zero();       ///< p_d [m]
+  Vec3 v = Vec3::Zero();       ///< p_d' [m/s]
+  Vec3 a = Vec3::Zero();       ///< p_d'' [m/s^2]
+  Quat q = Quat::Identity();   ///< q_d (unit)
+  Vec3 w = Vec3::Zero();       ///< omega_d [rad/s]
+  Vec3 w_dot = Vec3::Zero();   ///< omega_d' [rad/s^2]
+};
+
+struct BimanualReference {
+  TaskReference absolute;  ///< p_ad, q_ad ... in tau_b
+  TaskReference relative;  ///< p_rd, q_rd ... in the TCP frame of arm 1
+};
+
+/// Fixed parameters of the law and its safety layer (docs/control.md "Robustness").
+struct ControlParams {
+  StiffnessMode mode = StiffnessMode::kAcceleration;
+  /// Damped inversion: M_e^-1 is Jacobi-scaled to unit diagonal, A = D^-1/2 M_e^-1 D^-1/2; its eigenvalues
+  /// are floored at lambda_floor (M_e = D^-1/2 V diag(1 / max(lambda_i, lambda_floor)) V^T D^-1/2).
+  /// A's eigenvalues lie in (0, 12]; the floor caps the scaled condition number at 12 / lambda_floor.
+  Scalar lambda_floor = Scalar(1e-4);
+  /// The cheap path (Cholesky) is kept while the estimated smallest eigenvalue of A is above
+  /// trigger_factor * lambda_floor; below it the eigen-decomposition with the floor is used.
+  Scalar trigger_factor = Scalar(10);
+  /// Per-joint torque limits [Nm], arm 1 then arm 2 (from the model; LWR-4 URDF values by default).
+  Vec14 tau_max = (Vec14() << 176, 176, 100, 100, 100, 38, 38, 176, 176, 100, 100, 100, 38, 38).finished();
+  /// Torque-rate limit against the previous command [Nm/s]; 0 disables. safety.md: libfranka 1000 Nm/s.
+  Scalar tau_rate_max = Scalar(1000);
+  Scalar dt = Scalar(0.001);  ///< tick period [s] for the rate limit
+  /// Joint damping of the safe fallback [Nm s/rad]: tau = g - fallback_damping .* theta'.
+  Vec14 fallback_damping = Vec14::Constant(Scalar(5));
+};
+
+/// Task-space state and errors of one tick, for logging and for the adaptation.
+struct TaskSpaceLog {
+  Vec3 p_a = Vec3::Zero();
+  Quat q_a = Quat::Identity();  ///< on the hemisphere of q_ad
+  Vec3 p_r = Vec3::Zero();
+  Quat q_r = Quat::Identity();  ///< on the hemisphere of q_rd
+  Vec3 v_a = Vec3::Zero(), w_a = Vec3::Zero(), v_r = Vec3::Zero(), w_r = Vec3::Zero();
+  Vec3 e_ap = Vec3::Zero(), e_av = Vec3::Zero(), e_aq = Vec3::Zero(), e_aw = Vec3::Zero();
+  Vec3 e_rp = Vec3::Zero(), e_rv = Vec3::Zero(), e_rq = Vec3::Zero(), e_rw = Vec3::Zero();
+};
+
+/// What happened in a tick (several can be true; the returned Status is the most severe).
+struct ControlFlags {
+  bool fallback = false;       ///< the safe fallback torque was commanded
+  bool damped = false;         ///< M_e was computed with the eigenvalue floor
+  bool saturated = false;      ///< at least one joint torque was clipped to tau_max
+  bool rate_limited = false;   ///< at least one joint torque was clipped by the rate limit
+};
+
+struct ControlOutput {
+  Vec14 tau = Vec14::Zero();   ///< commanded joint torques [Nm], arm 1 then arm 2; always finite
+  TaskSpaceLog task;
+  Vec12 xdd_c = Vec12::Zero(); ///< X_c'' of (24)-(27) (kForce: X_d'' + M_e^-1 (D e' + K e))
+  Scalar lambda_min_scaled = Scalar(0);  ///< smallest eigenvalue of the scaled M_e^-1 (estimate on the cheap path)
+  ControlFlags flags;
+};
+
+/// Preallocated workspace of the law (Pinocchio-style Data): factors of the last tick and the memory of
+/// the safety layer (previous torque, last finite gravity torque). Reset with reset_control_data.
+struct ControlData {
+  TaskSpaceState ts;
+  Eigen::LLT<Mat7> llt_H[2];           ///< H_1 = L_1 L_1^T, H_2 = L_2 L_2^T
+  Eigen::Matrix<Scalar, 7, 12> W[2];   ///< L_i^-1 J_e,i^T  (so M_e^-1 = W_1^T W_1 + W_2^T W_2)
+  Mat12 Minv = Mat12::Identity();      ///< M_e^-1 = J_e H_e^-1 J_e^T
+  Vec12 jacobi = Vec12::Ones();        ///< D^-1/2 of the Jacobi scaling
+  Eigen::LLT<Mat12> llt_A;             ///< cheap path: A = L L^T
+  Eigen::SelfAdjointEigenSolver<Mat12> eig_A;  ///< damped path
+  Mat12 M_e = Mat12::Identity();       ///< explicit M_e: damped path only (see task_inertia)
+  bool use_eigen = false;              ///< which path the last tick took
+  bool factors_valid = false;          ///< the factors above belong to the last tick
+  Vec14 tau_prev = Vec14::Zero();
+  bool has_tau_prev = false;
+  Vec14 g_last = Vec14::Zero();        ///< last finite gravity torque (fallback when g is not finite)
+};
+
+/// Forget the previous command (the first tick after this is not rate-limited) and the stored gravity.
+void reset_control_data(ControlData& data) noexcept;
+/// Start the rate limit from a known torque (e.g. the measured one when switching the law on).
+void reset_control_data(ControlData& data, const Vec14& tau_current) noexcept;
+
+/// One full control tick from both arms' model outputs (ArmKinDyn in tau_b) and the measured joint
+/// velocities theta' = [theta_1'; theta_2'].
+/// Returns (most severe first):
+///  - kNonFinite: an input (model output, theta', reference, gains) is not finite -> fallback torque;
+///  - kBadQuaternion: q_ad or q_rd has (near) zero norm -> fallback (non-unit ones are normalised);
+///  - kSingular: H_1 or H_2 not positive definite, or the damped decomposition failed -> fallback;
+///  - kFallback: the law produced a non-finite torque -> fallback;
+///  - kSaturated: a torque was clipped (limit or rate);
+///  - kIllConditioned: M_e was damped (near a singularity), torques valid;
+///  - kOk.
+/// out.tau is finite and within +-tau_max in every case.
+[[nodiscard]] Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot,
+                                  const BimanualReference& reference, const ImpedanceGains& gains,
+                                  const ControlParams& params, ControlData& data, ControlOutput& out) noexcept;
+
+/// The safe fallback torque alone: g (or the last finite g) - fallback_damping .* theta' (0 where theta' is
+/// not finite), saturated to tau_max and rate-limited like the law. Updates data.tau_prev.
+void fallback_torque(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot, const ControlParams& params,
+                     ControlData& data, ControlOutput& out) noexcept;
+
+// --- inspection of the last tick's factors (tests, logging; not needed on the tick) ---------------
+
+/// M_e of the last tick (damped when flags.damped). Returns kNotReady when no tick has factored yet.
+[[nodiscard]] Status task_inertia(const ControlData& data, Mat12& M_e) noexcept;
+/// Jbar_e = H_e^-1 J_e^T M_e (14 x 12), dynamically consistent pseudo-inverse of J_e.
+[[nodiscard]] Status dynamically_consistent_inverse(const ControlData& data, Mat14x12& Jbar_e) noexcept;
+/// N = I - Jbar_e J_e (14 x 14).
+[[nodiscard]] Status null_space_projector(const ControlData& data, Mat14& N) noexcept;
+/// H_e^-1 x through the per-arm Cholesky factors.
+[[nodiscard]] Status apply_inverse_inertia(const ControlData& data, const Vec14& x, Vec14& y) noexcept;
+
+}  // namespace coop

@@ -1,0 +1,298 @@
+// Bimanual operational-space impedance law (23)-(27) with damped inversion, saturation and fallback.
+// docs/control.md explains the structure and every rule used here.
+#include "coop/control/impedance.hpp"
+
+#include <cmath>
+
+#include "coop/math/quaternion.hpp"
+
+namespace coop {
+
+namespace {
+
+using Mat7x12 = Eigen::Matrix<Scalar, 7, 12>;
+
+/// Fixed start vector of the inverse iteration (normalised at use): mixed signs and unequal entries,
+/// so no symmetry of the bimanual task makes it orthogonal to a singular direction by construction.
+constexpr Scalar kStartVector[12] = {0.41, -0.29, 0.33, 0.23, -0.37, 0.31, -0.27, 0.43, 0.19, -0.35, 0.21, 0.25};
+constexpr int kInverseIterations = 3;
+
+bool arm_finite(const ArmKinDyn& a) noexcept {
+  return a.tcp.R.allFinite() && a.tcp.p.allFinite() && a.J.allFinite() && a.Jdot_qdot.allFinite() &&
+         a.H.allFinite() && a.h.allFinite() && a.g.allFinite();
+}
+
+bool reference_finite(const TaskReference& r) noexcept {
+  return r.p.allFinite() && r.v.allFinite() && r.a.allFinite() && r.q.coeffs().allFinite() && r.w.allFinite() &&
+         r.w_dot.allFinite();
+}
+
+bool gains_finite(const ImpedanceGains& g) noexcept {
+  return g.K_ap.allFinite() && g.D_ap.allFinite() && g.K_aq.allFinite() && g.D_aq.allFinite() &&
+         g.K_rp.allFinite() && g.D_rp.allFinite() && g.K_rq.allFinite() && g.D_rq.allFinite() && g.K_n.allFinite();
+}
+
+/// Clip to the rate limit against the previous command, then to +-tau_max; remember the result.
+void limit_and_store(Vec14& tau, const ControlParams& params, ControlData& data, ControlFlags& flags) noexcept {
+  if (data.has_tau_prev && params.tau_rate_max > Scalar(0) && params.dt > Scalar(0)) {
+    const Scalar step = params.tau_rate_max * params.dt;
+    for (int i = 0; i < 14; ++i) {
+      const Scalar lo = data.tau_prev[i] - step, hi = data.tau_prev[i] + step;
+      if (tau[i] < lo) {
+        tau[i] = lo;
+        flags.rate_limited = true;
+      } else if (tau[i] > hi) {
+        tau[i] = hi;
+        flags.rate_limited = true;
+      }
+    }
+  }
+  for (int i = 0; i < 14; ++i) {
+    const Scalar m = std::fabs(params.tau_max[i]);
+    if (!(tau[i] >= -m)) {  // also catches NaN (cannot reach here)
+      tau[i] = -m;
+      flags.saturated = true;
+    } else if (tau[i] > m) {
+      tau[i] = m;
+      flags.saturated = true;
+    }
+  }
+  data.tau_prev = tau;
+  data.has_tau_prev = true;
+}
+
+Status limited_status(const ControlFlags& flags) noexcept {
+  if (flags.saturated || flags.rate_limited) return Status::kSaturated;
+  if (flags.damped) return Status::kIllConditioned;
+  return Status::kOk;
+}
+
+/// e_q = 2 log(q_d * conj(q)) and the measured orientation on q_d's hemisphere.
+void rotation_errors(const Quat& q_d, const Quat& q, Quat& q_log, Vec3& e_q) noexcept {
+  q_log = same_hemisphere(q, q_d);
+  e_q = orientation_error(q_d, q);
+}
+
+/// y = M_e x through the last tick's factors.
+Vec12 apply_task_inertia(const ControlData& data, const Vec12& x) noexcept {
+  if (data.use_eigen) return data.M_e * x;
+  return data.jacobi.asDiagonal() * data.llt_A.solve(data.jacobi.asDiagonal() * x);
+}
+
+}  // namespace
+
+void reset_control_data(ControlData& data) noexcept {
+  data.has_tau_prev = false;
+  data.tau_prev.setZero();
+  data.g_last.setZero();
+  data.factors_valid = false;
+}
+
+void reset_control_data(ControlData& data, const Vec14& tau_current) noexcept {
+  reset_control_data(data);
+  if (tau_current.allFinite()) {
+    data.tau_prev = tau_current;
+    data.has_tau_prev = true;
+  }
+}
+
+void fallback_torque(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot, const ControlParams& params,
+                     ControlData& data, ControlOutput& out) noexcept {
+  Vec14 tau;
+  // Gravity and load compensation: the model's g where finite, else the last finite one.
+  if (arm_1.g.allFinite()) data.g_last.head<7>() = arm_1.g;
+  if (arm_2.g.allFinite()) data.g_last.tail<7>() = arm_2.g;
+  tau = data.g_last;
+  // Joint damping where the measured velocity is finite.
+  for (int i = 0; i < 14; ++i) {
+    if (std::isfinite(qdot[i])) tau[i] -= params.fallback_damping[i] * qdot[i];
+  }
+  out.flags.fallback = true;
+  limit_and_store(tau, params, data, out.flags);
+  out.tau = tau;
+}
+
+Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot,
+                    const BimanualReference& reference, const ImpedanceGains& gains, const ControlParams& params,
+                    ControlData& data, ControlOutput& out) noexcept {
+  using namespace task_rows;
+  out.flags = ControlFlags{};
+  data.factors_valid = false;
+
+  // --- finiteness of every input --------------------------------------------------------------------
+  if (!arm_finite(arm_1) || !arm_finite(arm_2) || !qdot.allFinite() || !reference_finite(reference.absolute) ||
+      !reference_finite(reference.relative) || !gains_finite(gains)) {
+    fallback_torque(arm_1, arm_2, qdot, params, data, out);
+    return Status::kNonFinite;
+  }
+  const Scalar n_qa = reference.absolute.q.norm(), n_qr = reference.relative.q.norm();
+  if (!(n_qa > Scalar(1e-6)) || !(n_qr > Scalar(1e-6))) {
+    fallback_torque(arm_1, arm_2, qdot, params, data, out);
+    return Status::kBadQuaternion;
+  }
+  const Quat q_ad(reference.absolute.q.coeffs() / n_qa);
+  const Quat q_rd(reference.relative.q.coeffs() / n_qr);
+  data.g_last.head<7>() = arm_1.g;
+  data.g_last.tail<7>() = arm_2.g;
+
+  // --- task space (11)-(22) ------------------------------------------------------------------------
+  if (compute_task_space(arm_1, arm_2, qdot, data.ts) != Status::kOk) {
+    fallback_torque(arm_1, arm_2, qdot, params, data, out);
+    return Status::kNonFinite;
+  }
+  const TaskSpaceState& ts = data.ts;
+
+  // --- H_e^-1 through per-arm Cholesky; M_e^-1 = sum_i (L_i^-1 J_e,i^T)^T (L_i^-1 J_e,i^T) --------------
+  data.llt_H[0].compute(arm_1.H);
+  data.llt_H[1].compute(arm_2.H);
+  if (data.llt_H[0].info() != Eigen::Success || data.llt_H[1].info() != Eigen::Success) {
+    fallback_torque(arm_1, arm_2, qdot, params, data, out);
+    return Status::kSingular;
+  }
+  for (int i = 0; i < 2; ++i) {
+    data.W[i] = ts.J_e.middleCols<7>(7 * i).transpose();
+    data.llt_H[i].matrixL().solveInPlace(data.W[i]);
+  }
+  data.Minv.noalias() = data.W[0].transpose() * data.W[0];
+  data.Minv.noalias() += data.W[1].transpose() * data.W[1];
+
+  // --- damped inversion (docs/control.md): Jacobi scaling, Cholesky + inverse iteration, floor ---------
+  const Vec12 diag = data.Minv.diagonal();
+  const Scalar diag_max = diag.maxCoeff();
+  if (!(diag_max > Scalar(0)) || !std::isfinite(diag_max)) {
+    fallback_torque(arm_1, arm_2, qdot, params, data, out);
+    return Status::kSingular;
+  }
+  const Scalar diag_min = diag_max * Scalar(1e-12);  // a zero row of J_e: keep the scaling finite
+  for (int i = 0; i < 12; ++i) data.jacobi[i] = Scalar(1) / std::sqrt(diag[i] > diag_min ? diag[i] : diag_min);
+  const Mat12 A = data.jacobi.asDiagonal() * data.Minv * data.jacobi.asDiagonal();
+  const Scalar floor = params.lambda_floor > Scalar(0) ? params.lambda_floor : Scalar(0);
+  bool use_eigen = true;
+  data.llt_A.compute(A);
+  if (data.llt_A.info() == Eigen::Success) {
+    Vec12 x = Eigen::Map<const Vec12>(kStartVector).normalized();
+    for (int k = 0; k < kInverseIterations; ++k) {
+      x = data.llt_A.solve(x);
+      const Scalar nx = x.norm();
+      if (!(nx > Scalar(0)) || !std::isfinite(nx)) break;
+      x /= nx;
+    }
+    const Scalar rayleigh = x.dot(A * x);  // >= lambda_min(A)
+    out.lambda_min_scaled = rayleigh;
+    use_eigen = !(rayleigh >= params.trigger_factor * floor) || !std::isfinite(rayleigh);
+  }
+  data.use_eigen = use_eigen;
+  if (use_eigen) {
+    data.eig_A.compute(A, Eigen::ComputeEigenvectors);
+    if (data.eig_A.info() != Eigen::Success) {
+      fallback_torque(arm_1, arm_2, qdot, params, data, out);
+      return Status::kSingular;
+    }
+    Vec12 inv_lambda;
+    const Vec12& lambda = data.eig_A.eigenvalues();  // ascending
+    out.lambda_min_scaled = lambda[0];
+    for (int i = 0; i < 12; ++i) {
+      const bool floored = !(lambda[i] >= floor);
+      if (floored) out.flags.damped = true;
+      const Scalar l = floored ? floor : lambda[i];
+      inv_lambda[i] = l > Scalar(0) ? Scalar(1) / l : Scalar(0);  // floor = 0 and lambda <= 0: drop
+    }
+    const Mat12& V = data.eig_A.eigenvectors();
+    const Mat12 A_inv = V * inv_lambda.asDiagonal() * V.transpose();
+    data.M_e = data.jacobi.asDiagonal() * A_inv * data.jacobi.asDiagonal();
+  }
+  data.factors_valid = true;
+
+  // --- errors and commands (24)-(27) ----------------------------------------------------------------
+  const TaskReference& ra = reference.absolute;
+  const TaskReference& rr = reference.relative;
+  TaskSpaceLog& log = out.task;
+  log.p_a = ts.x.p_a;
+  log.p_r = ts.x.p_r;
+  log.v_a = ts.xdot_e.segment<3>(kAbsPos);
+  log.w_a = ts.xdot_e.segment<3>(kAbsRot);
+  log.v_r = ts.xdot_e.segment<3>(kRelPos);
+  log.w_r = ts.xdot_e.segment<3>(kRelRot);
+  log.e_ap = ra.p - log.p_a;
+  log.e_av = ra.v - log.v_a;
+  rotation_errors(q_ad, ts.x.q_a, log.q_a, log.e_aq);
+  log.e_aw = ra.w - log.w_a;
+  log.e_rp = rr.p - log.p_r;
+  log.e_rv = rr.v - log.v_r;
+  rotation_errors(q_rd, ts.x.q_r, log.q_r, log.e_rq);
+  log.e_rw = rr.w - log.w_r;
+
+  Vec12 xdd_d, feedback;  // X_d'' and D e' + K e per block
+  xdd_d << ra.a, ra.w_dot, rr.a, rr.w_dot;
+  feedback.segment<3>(kAbsPos).noalias() = gains.D_ap * log.e_av + gains.K_ap * log.e_ap;         // (24)
+  feedback.segment<3>(kAbsRot) = gains.D_aq.cwiseProduct(log.e_aw) + gains.K_aq.cwiseProduct(log.e_aq);  // (25)
+  feedback.segment<3>(kRelPos) = gains.D_rp.cwiseProduct(log.e_rv) + gains.K_rp.cwiseProduct(log.e_rp);  // (26)
+  feedback.segment<3>(kRelRot) = gains.D_rq.cwiseProduct(log.e_rw) + gains.K_rq.cwiseProduct(log.e_rq);  // (27)
+
+  // --- (23): tau = J_e^T M_e (X_c'' - J_e' theta' - J_e theta_0) + H_e theta_0 + h_e -------------------
+  // H_e N theta_0 = H_e theta_0 - J_e^T M_e J_e theta_0 (= N^T H_e theta_0), folded into the one solve.
+  const Vec14 theta_0 = -gains.K_n.cwiseProduct(qdot);
+  const Vec12 J_theta_0 = ts.J_e * theta_0;
+  Vec12 f;
+  if (params.mode == StiffnessMode::kForce) {
+    f = apply_task_inertia(data, xdd_d - ts.Jdot_qdot_e - J_theta_0) + feedback;
+    out.xdd_c = xdd_d + data.Minv * feedback;
+  } else {
+    out.xdd_c = xdd_d + feedback;
+    f = apply_task_inertia(data, out.xdd_c - ts.Jdot_qdot_e - J_theta_0);
+  }
+  Vec14 tau;
+  tau.noalias() = ts.J_e.transpose() * f;
+  tau.head<7>().noalias() += arm_1.H * theta_0.head<7>();
+  tau.tail<7>().noalias() += arm_2.H * theta_0.tail<7>();
+  tau.head<7>() += arm_1.h;
+  tau.tail<7>() += arm_2.h;
+
+  // --- finiteness of the output, then limits ----------------------------------------------------------
+  if (!tau.allFinite()) {
+    fallback_torque(arm_1, arm_2, qdot, params, data, out);
+    return Status::kFallback;
+  }
+  limit_and_store(tau, params, data, out.flags);
+  out.tau = tau;
+  return limited_status(out.flags);
+}
+
+Status task_inertia(const ControlData& data, Mat12& M_e) noexcept {
+  if (!data.factors_valid) return Status::kNotReady;
+  if (data.use_eigen) {
+    M_e = data.M_e;
+  } else {
+    M_e = data.jacobi.asDiagonal() * data.llt_A.solve(Mat12::Identity()) * data.jacobi.asDiagonal();
+  }
+  return Status::kOk;
+}
+
+Status apply_inverse_inertia(const ControlData& data, const Vec14& x, Vec14& y) noexcept {
+  if (!data.factors_valid) return Status::kNotReady;
+  y.head<7>() = data.llt_H[0].solve(x.head<7>());
+  y.tail<7>() = data.llt_H[1].solve(x.tail<7>());
+  return Status::kOk;
+}
+
+Status dynamically_consistent_inverse(const ControlData& data, Mat14x12& Jbar_e) noexcept {
+  Mat12 M_e;
+  if (task_inertia(data, M_e) != Status::kOk) return Status::kNotReady;
+  const Mat12x14& J_e = data.ts.J_e;
+  Mat7x12 Hinv_JT;
+  for (int i = 0; i < 2; ++i) {
+    Hinv_JT = data.llt_H[i].solve(J_e.middleCols<7>(7 * i).transpose());
+    Jbar_e.middleRows<7>(7 * i).noalias() = Hinv_JT * M_e;
+  }
+  return Status::kOk;
+}
+
+Status null_space_projector(const ControlData& data, Mat14& N) noexcept {
+  Mat14x12 Jbar_e;
+  if (dynamically_consistent_inverse(data, Jbar_e) != Status::kOk) return Status::kNotReady;
+  N = Mat14::Identity();
+  N.noalias() -= Jbar_e * data.ts.J_e;
+  return Status::kOk;
+}
+
+}  // namespace coop
