@@ -27,7 +27,8 @@ int main() {
 
   Text<256> line;
   line << "coop-selftest: core math on the target (Scalar = double, " << sizeof(void*) * 8 << "-bit, "
-       << coop::config::kJoints << " joints, control period " << coop::config::kControlPeriod_s * 1e3 << " ms)\n";
+       << coop::config::kJoints << " joints, control period ";
+  line.fixed(coop::config::kControlPeriod_s * 1e3, 1) << " ms)\n";
   line.flush();
 
   {
