@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "coop/model/lwr4.hpp"
@@ -11,8 +12,13 @@ namespace coop::mjcf {
 namespace {
 
 std::string num(double x) {
+  // Shortest of 15..17 significant digits that reads back as the same double (exact, and readable).
+  if (x == 0.0) x = 0.0;  // no "-0"
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", x == 0.0 ? 0.0 : x);  // no "-0"
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+    if (std::strtod(buf, nullptr) == x) break;
+  }
   return buf;
 }
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
