@@ -298,3 +298,36 @@ TEST(DmpConvergence, StepRejectsBadInputWithoutTouchingState) {
   CHECK(Status::kInvalidArgument == make_dmp(DmpGains{}, 0.0, bad));
   CHECK(Status::kNonFinite == make_dmp(DmpGains{NAN, 12, 2}, 1.0, bad));
 }
+
+namespace {
+
+/// The synthetic demonstration with jittered, non-uniform time stamps (+-30 % of the period), as a loaded
+/// recording loop produces: checks the non-uniform 3-point differentiation.
+class JitteredDemo : public DemoSource {
+ public:
+  explicit JitteredDemo(const test::Synthetic& s) : s_(s) {}
+  std::size_t size() const noexcept override { return 5001; }
+  void sample(std::size_t k, DemoSample& out) const noexcept override {
+    const bool end = (k == 0 || k + 1 == size());
+    const double t = 1e-3 * (double(k) + (end ? 0.0 : 0.3 * std::sin(1.7 * double(k))));
+    out.t = t;
+    out.p = s_.position(t);
+    out.q = s_.orientation(t);
+    out.has_derivatives = false;
+  }
+
+ private:
+  test::Synthetic s_;
+};
+
+}  // namespace
+
+TEST(DmpReproduction, NonUniformTimeStamps) {
+  const test::Synthetic s;
+  const ReplayErrors e = replay_against(encode_demo(JitteredDemo(s)), s);
+  print("1 kHz with +-30 % time-stamp jitter", e);
+  CHECK(e.rms_p <= 1e-3);
+  CHECK(e.max_o_deg <= 0.5);
+  CHECK(e.final_p <= 1e-4);
+  CHECK(e.final_o_deg <= 0.05);
+}
