@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "coop/math/quaternion.hpp"
+#include "coop/model/lwr4.hpp"
 
 namespace coop::hal::sim {
 namespace {
@@ -58,14 +59,30 @@ Status MujocoPlant::create(const SceneParams& scene, const MujocoSceneOptions& o
   for (std::size_t a = 0; a < kArms; ++a) {
     const std::string pre = "arm" + std::to_string(a + 1) + "_";
     for (std::size_t i = 0; i < kJointsPerArm; ++i) {
-      const int j = mj_name2id(m_, mjOBJ_JOINT, (pre + "joint" + std::to_string(i + 1)).c_str());
-      if (j < 0) return Status::kInvalidArgument;
+      const int j = mj_name2id(m_, mjOBJ_JOINT, (pre + "j" + std::to_string(i + 1)).c_str());
+      if (j < 0) {
+        error_ = "joint " + pre + "j" + std::to_string(i + 1) + " missing in the generated scene";
+        return Status::kInvalidArgument;
+      }
+      const int dof = m_->jnt_dofadr[j];
       qpos_adr_[a * kJointsPerArm + i] = m_->jnt_qposadr[j];
-      dof_adr_[a * kJointsPerArm + i] = m_->jnt_dofadr[j];
+      dof_adr_[a * kJointsPerArm + i] = dof;
+      // The plant's joint extras (docs/simulation.md): scaled LWR-4 friction and armature.
+      const JointExtras& e = scene.extras;
+      const lwr4::JointFriction fr = lwr4::friction(i);
+      m_->dof_damping[dof] = (options.with_extras && e.viscous) ? e.friction_scale * fr.viscous_Nms : 0.0;
+      m_->dof_frictionloss[dof] = (options.with_extras && e.coulomb) ? e.friction_scale * fr.coulomb_Nm : 0.0;
+      m_->dof_armature[dof] =
+          (options.with_extras && e.use_armature) ? e.armature(Eigen::Index(i)) : 0.0;
     }
     tcp_site_[a] = mj_name2id(m_, mjOBJ_SITE, (pre + "tcp").c_str());
-    flange_site_[a] = mj_name2id(m_, mjOBJ_SITE, (pre + "flange").c_str());
+    if (tcp_site_[a] < 0) {
+      error_ = "site " + pre + "tcp missing in the generated scene";
+      return Status::kInvalidArgument;
+    }
   }
+  // dof_armature changes the inertia: recompute the derived constants (mj_setConst, as the compiler does).
+  mj_setConst(m_, d_);
   plate_body_ = -1;
   if (options.with_plate) {
     plate_body_ = mj_name2id(m_, mjOBJ_BODY, "plate");
@@ -185,7 +202,9 @@ void MujocoPlant::publish() noexcept {
       }
     }
   }
-  for (std::size_t a = 0; a < kArms; ++a) state_.flange_b[a] = site_pose(m_, d_, flange_site_[a]);
+  for (std::size_t a = 0; a < kArms; ++a) {
+    state_.flange_b[a] = compose(site_pose(m_, d_, tcp_site_[a]), inverse(scene_.model.arm[a].flange_to_tcp));
+  }
   if (plate_body_ >= 0) {
     for (int r = 0; r < 3; ++r) {
       state_.plate_b.p(r) = d_->xpos[3 * plate_body_ + r];

@@ -54,7 +54,6 @@ class MujocoPlant final : public Plant {
   int qpos_adr_[kJoints] = {};
   int dof_adr_[kJoints] = {};
   int tcp_site_[kArms] = {};
-  int flange_site_[kArms] = {};
   int plate_body_ = -1;
   int plate_qpos_ = -1;
   int plate_dof_ = -1;

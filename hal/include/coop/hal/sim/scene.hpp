@@ -67,8 +67,8 @@ struct SceneParams {
   /// Model plant: spring-damper between each flange and its grasp on the plate.
   double coupling_stiffness_Npm = 2.0e5;
   double coupling_damping_Nspm = 600.0;
-  double coupling_stiffness_Nmprad = 2.0e3;
-  double coupling_damping_Nmsprad = 6.0;
+  double coupling_stiffness_Nmprad = 1.0e4;
+  double coupling_damping_Nmsprad = 4.0;
   /// How far the plate slides down onto the rod at the goal [m].
   double insertion_depth_m = 0.03;
 };

@@ -1,0 +1,6 @@
+# Simulation HAL: co-worker, robot port, plants (docs/simulation.md, docs/robot-port.md).
+coop_add_test(coop_test_sim_coworker SOURCES test_coworker.cpp LIBS coop::hal)
+coop_add_test(coop_test_sim_port SOURCES test_sim_port.cpp LIBS coop::hal coop::platform_posix)
+if(TARGET coop_hal_mujoco)
+  coop_add_test(coop_test_sim_plants SOURCES test_plants.cpp LIBS coop::hal coop::hal_mujoco TIMEOUT 600)
+endif()
