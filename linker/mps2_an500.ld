@@ -5,7 +5,7 @@
  * Memory: code and the vector table at 0x00000000 (4 MiB), RAM at 0x20000000 (4 MiB).
  * RAM layout, from its bottom:
  *   .stack    the main stack (COOP_STACK_SIZE, default 64 KiB), lowest in RAM: an overflow runs off
- *             the start of RAM into unmapped memory and faults, instead of silently overwriting data.
+ *             the start of RAM (into the board's reserved region below it), never over .data or .bss.
  *             The reset handler paints it with a pattern; its lowest COOP_STACK_GUARD bytes are a
  *             guard band the self-test checks, and coop_platform_stack_used() reports the high-water mark.
  *   .data     initialised variables (loaded from flash by the reset handler)
