@@ -23,6 +23,10 @@ const char* to_string(Status status) noexcept {
     case Status::kBadCrc: return "bad checksum";
     case Status::kBadMagic: return "not a coop blob";
     case Status::kFallback: return "safe fallback";
+    case Status::kTruncated: return "truncated";
+    case Status::kBadId: return "wrong datagram id";
+    case Status::kBadLength: return "length field mismatch";
+    case Status::kOutOfRange: return "field out of range";
     case Status::kCount: break;
   }
   return "unknown status";

@@ -25,6 +25,10 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kBadCrc,               ///< checksum mismatch
   kBadMagic,             ///< not a coop blob
   kFallback,             ///< the safe fallback torque was used
+  kTruncated,            ///< a datagram or message shorter than its format
+  kBadId,                ///< a datagram of another kind (id field)
+  kBadLength,            ///< a length field disagrees with the data's size
+  kOutOfRange,           ///< an enumerated or bounded field holds a value outside its range
   kCount                 ///< number of codes (not a status)
 };
 
