@@ -28,3 +28,15 @@ if(NOT COOP_BOARD)
     message(STATUS "coop: MuJoCo not found (libmujoco-dev, libqhull-dev): no MuJoCo plant")
   endif()
 endif()
+
+# tools/benchmarks/bench_sim.cpp needs the HAL in coop_bench, which tools/ defines after this folder:
+# link it once the whole project is configured.
+function(coop_hal_link_bench)
+  if(TARGET coop_bench)
+    target_link_libraries(coop_bench PRIVATE coop::hal)
+    if(TARGET coop_hal_mujoco)
+      target_link_libraries(coop_bench PRIVATE coop::hal_mujoco)
+    endif()
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL coop_hal_link_bench)
