@@ -295,6 +295,9 @@ TEST(BimanualModel, HomeConfigurationHoldsThePlateWithinTheLimits) {
   COOP_CHECK_NEAR_MAT(o1.R, o2.R, 1e-6);
   COOP_CHECK_NEAR_MAT(Vec3(0.55, 0, 0.35), o1.p, 1e-6);
   COOP_CHECK_NEAR_MAT(Mat3::Identity(), o1.R, 1e-6);
+  // Both TCP frames have the same orientation at the grasp: the relative rotation q_r is the identity, far
+  // from the half turn where the absolute orientation (15) is discontinuous.
+  COOP_CHECK_NEAR_MAT(out[0].tcp.R, out[1].tcp.R, 1e-6);
   for (std::size_t a = 0; a < 2; ++a) {
     for (std::size_t i = 0; i < 7; ++i) {
       const double margin = 15 * M_PI / 180;  // comfortable: 15 deg inside the hard limits

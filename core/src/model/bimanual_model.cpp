@@ -58,19 +58,24 @@ BimanualModel make_default_bimanual_model() noexcept {
   for (std::size_t a = 0; a < 2; ++a) {
     model.arm[a] = lwr4::make_arm_model();
     model.arm[a].base_b.p = Vec3(0, a == 0 ? kBaseOffsetY_m : -kBaseOffsetY_m, 0);
+    // TCP_2 is the flange of arm 2 turned half a turn about its x axis, so that at the grasp both TCP frames
+    // have the same orientation: q_r = identity, far from the 180 degrees where q_a of (15) is discontinuous
+    // (theta_21 / 2 flips there). TCP_1 is the flange of arm 1.
+    if (a == 1) model.arm[a].flange_to_tcp.R = rot_x(Scalar(3.14159265358979323846));
     (void)finalize_arm_model(model.arm[a]);
   }
   model.object.mass = kPlateMass_kg;
   model.object.inertia_com = box_inertia(kPlateMass_kg, Vec3(kPlateDepth_m, kPlateWidth_m, kPlateThick_m));
-  // Grasps: TCP_1 on the plate's left edge with z_tcp1 = -y_b (towards the plate centre), x_tcp1 = x_b, so
-  // R_b,tcp1 = Rx(+90 deg); TCP_2 on the right edge with z_tcp2 = +y_b, R_b,tcp2 = Rx(-90 deg). The plate
-  // frame has tau_b axes, so the object in TCP_i is (R_b,tcpi^T, (0, 0, w/2)).
+  // Grasps: flange 1 on the plate's left edge with z_f1 = -y_b (towards the plate centre), x_f1 = x_b, so
+  // R_b,tcp1 = Rx(+90 deg); flange 2 on the right edge with z_f2 = +y_b, R_b,f2 = Rx(-90 deg), and with the
+  // half turn of TCP_2 R_b,tcp2 = Rx(-90 deg) Rx(180 deg) = Rx(+90 deg) = R_b,tcp1. The plate frame has tau_b
+  // axes, so the object is (Rx(-90 deg), (0, 0, +w/2)) in TCP_1 and (Rx(-90 deg), (0, 0, -w/2)) in TCP_2.
   const Scalar half_width = kPlateWidth_m / Scalar(2);
   const Scalar kHalfPi = Scalar(1.57079632679489661923);
   model.object_in_tcp[0].R = rot_x(-kHalfPi);
   model.object_in_tcp[0].p = Vec3(0, 0, half_width);
-  model.object_in_tcp[1].R = rot_x(+kHalfPi);
-  model.object_in_tcp[1].p = Vec3(0, 0, half_width);
+  model.object_in_tcp[1].R = rot_x(-kHalfPi);
+  model.object_in_tcp[1].p = Vec3(0, 0, -half_width);
   const Pose grasps[2] = {model.object_in_tcp[0], model.object_in_tcp[1]};
   (void)distribute_object(model, model.object, grasps, Scalar(0.5));
   // Configurations that put TCP_i at the grasp poses (kPlateX_m, +-half_width, kPlateZ_m): damped least squares

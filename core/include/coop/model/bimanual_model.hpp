@@ -4,7 +4,8 @@
 // (arm 1 side), z up. Two LWR-4 mounted upright, base frames at (0, +0.35, 0) (arm 1) and (0, -0.35, 0)
 // (arm 2), axes of tau_b. The plate (0.30 m x 0.40 m x 0.01 m, 2.0 kg) is held in front at
 // (0.55, 0, 0.35) by both flanges at its left/right edges: TCP_1 at (0.55, +0.2, 0.35) with z_tcp1 = -y_b,
-// TCP_2 at (0.55, -0.2, 0.35) with z_tcp2 = +y_b; both x_tcp = +x_b. Half of the plate goes to each arm.
+// flange 2 at (0.55, -0.2, 0.35) with z_f2 = +y_b; TCP_2 is flange 2 turned half a turn about x, so both TCP
+// frames have the same orientation (q_r = identity at the grasp). Half of the plate goes to each arm.
 #pragma once
 
 #include <array>

@@ -1,0 +1,198 @@
+// Algorithm 1 as a state machine, end to end on the core's own dynamics as plant.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <memory>
+
+#include "coop/controller/controller.hpp"
+#include "coop/math/quaternion.hpp"
+#include "plant.hpp"
+#include "test_helpers.hpp"
+
+using namespace coop;
+
+namespace {
+
+struct Rig {
+  Controller controller;
+  test::ModelPlant plant;
+  ControllerOutput out;
+  Vec3 start = Vec3::Zero();
+  Status tick(const Vec3& F = Vec3::Zero()) {
+    ControllerInput in;
+    in.q = plant.q;
+    in.qd = plant.qd;
+    const Status s = controller.tick(in, out);
+    plant.step(out.tau, F);
+    return s;
+  }
+};
+
+// A big object (static storage in firmware; on the heap in this test to keep the stack small).
+std::unique_ptr<Rig> make_rig() {
+  std::unique_ptr<Rig> r(new Rig);
+  ControllerParams p;
+  CHECK(ok(r->controller.init(r->plant.model, p)));
+  (void)r->tick();
+  r->start = r->plant.x.p_a;
+  return r;
+}
+
+// The demonstration path: 0.2 m to the side, 5 cm forward, over a 12 cm hump, in 4 s (minimum-jerk).
+// (The default layout's arms reach about 0.8 m: a path far forward would stretch them to the singularity.)
+Vec3 demo_path(const Vec3& start, double s) {
+  const double u = s * s * s * (10 - 15 * s + 6 * s * s);
+  return start + Vec3(0.05 * u, -0.2 * u, 0.12 * std::sin(M_PI * u));
+}
+
+// A person guiding the object's centre toward target (spring-damper, saturated at 60 N).
+Vec3 guide(const Rig& r, const Vec3& target) {
+  Vec3 F = 400.0 * (target - r.plant.x.p_a) - 40.0 * r.plant.v_a;
+  if (F.norm() > 60.0) F *= 60.0 / F.norm();
+  return F;
+}
+
+void demonstrate(Rig& r, double duration = 4.0) {
+  CHECK(ok(r.controller.start_demonstration()));
+  const int n = int(duration * 1000);
+  for (int i = 0; i < n; ++i) (void)r.tick(guide(r, demo_path(r.start, double(i) / (n - 1))));
+  for (int i = 0; i < 500; ++i) (void)r.tick(guide(r, demo_path(r.start, 1.0)));  // hold still at the end
+  CHECK(ok(r.controller.stop_demonstration()));
+  CHECK(r.controller.state() == ControllerState::kEncoding);
+  std::size_t worst = 0;
+  int ticks = 0;
+  while (r.controller.state() == ControllerState::kEncoding && ticks < 20000) {
+    (void)r.tick();
+    worst = std::max(worst, r.out.work_samples);
+    ++ticks;
+  }
+  CHECK(r.controller.state() == ControllerState::kReady);
+  CHECK(worst <= config::kEncodeSamplesPerSlice);  // bounded slices: counted, not timed
+  CHECK(ticks > 1);                                   // really spread over several ticks
+}
+
+// One cooperative repetition; the person's force during it comes from `human` (may be zero).
+template <typename Human>
+int cooperate(Rig& r, Human human, std::size_t* worst_work = nullptr) {
+  CHECK(ok(r.controller.start_repetition()));
+  int ticks = 0;
+  while (r.controller.state() != ControllerState::kReady && ticks < 60000) {
+    (void)r.tick(human(r));
+    if (worst_work) *worst_work = std::max(*worst_work, r.out.work_samples);
+    CHECK(r.out.tau.allFinite());
+    if (r.controller.state() == ControllerState::kFaulted) {
+      printf("faulted at tick %d: %s, tick status %s\n", ticks, to_string(r.controller.last_error()), to_string(r.out.status));
+      FAIL("faulted");
+    }
+    ++ticks;
+  }
+  CHECK(r.controller.state() == ControllerState::kReady);
+  return ticks;
+}
+
+void go_back(Rig& r) {
+  CHECK(ok(r.controller.start_return()));
+  while (r.controller.state() == ControllerState::kReturning) (void)r.tick();
+  for (int i = 0; i < 300; ++i) (void)r.tick();
+}
+
+}  // namespace
+
+TEST_GROUP(Controller){};
+
+TEST(Controller, ForbiddenTransitionsAreRefused) {
+  auto r = make_rig();
+  Controller& c = r->controller;
+  CHECK(c.state() == ControllerState::kIdle);
+  CHECK(c.stop_demonstration() == Status::kWrongState);
+  CHECK(c.start_repetition() == Status::kWrongState);
+  CHECK(c.start_return() == Status::kWrongState);
+  CHECK(c.clear_fault() == Status::kWrongState);
+  CHECK(c.abort() == Status::kWrongState);
+  CHECK(ok(c.start_demonstration()));
+  CHECK(c.start_demonstration() == Status::kWrongState);
+  CHECK(c.start_repetition() == Status::kWrongState);
+  CHECK(ok(c.abort()));  // no demonstration kept: back to idle
+  CHECK(c.state() == ControllerState::kIdle);
+  CHECK_FALSE(c.has_skill());
+  ControllerParams bad;
+  bad.zeta = 1.5;
+  CHECK(c.init(r->plant.model, bad) == Status::kInvalidArgument);
+}
+
+TEST(Controller, IdleHoldsTheArmsWithGravityCompensation) {
+  auto r = make_rig();
+  const Vec3 p0 = r->plant.x.p_a;
+  for (int i = 0; i < 1000; ++i) CHECK(ok(r->tick()) || r->out.status == Status::kSaturated);
+  CHECK((r->plant.x.p_a - p0).norm() < 2e-3);
+}
+
+TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
+  auto r = make_rig();
+  demonstrate(*r);
+  CHECK(r->controller.has_skill());
+  CHECK_EQUAL(1u, r->out.repetition);
+  const CartesianDmp demo_skill = r->controller.skill().absolute;
+  // the learned goal is where the demonstration ended
+  CHECK((demo_skill.g_p - demo_path(r->start, 1.0)).norm() < 0.01);
+  go_back(*r);
+  CHECK((r->plant.x.p_a - demo_skill.p0).norm() < 0.01);
+
+  // repetition 1 with nobody pushing: the robot replays the skill
+  std::size_t worst = 0;
+  double max_rel_err = 0;
+  const int ticks = cooperate(*r, [&](Rig& rr) {
+    max_rel_err = std::max(max_rel_err, rr.out.task.e_rp.norm());
+    // along the path the stiffness is k_a,z at every tick
+    const Vec3 t = rr.out.R_bp.col(2);
+    DOUBLES_EQUAL(rr.controller.params().stiffness.k_az, t.dot(rr.out.K_ap * t), 1e-6);
+    return Vec3(Vec3::Zero());
+  }, &worst);
+  CHECK(worst <= config::kEncodeSamplesPerSlice);
+  CHECK(ticks > 3500);  // the demonstration took about 4.5 s
+  CHECK(max_rel_err < 2e-3);  // the grip held
+  CHECK_EQUAL(2u, r->out.repetition);
+  CHECK_EQUAL(1u, r->controller.skill().repetitions);
+  CHECK(r->controller.last_error() == Status::kOk);
+  // the update moved the skill toward what was measured (which differs from the command a little)
+  CHECK((r->controller.skill().absolute.g_p - demo_skill.g_p).norm() < 0.01);
+}
+
+TEST(Controller, HoldingBackSlowsTheRepetitionAndTheNextOneIsLonger) {
+  auto r = make_rig();
+  demonstrate(*r);
+  go_back(*r);
+  const int free_ticks = cooperate(*r, [](Rig&) { return Vec3(Vec3::Zero()); });
+  go_back(*r);
+  // the person holds back: a force against the commanded direction of motion
+  double max_nu = 0;
+  const int held_ticks = cooperate(*r, [&](Rig& rr) {
+    max_nu = std::max(max_nu, rr.out.nu);
+    const Vec3 v = rr.out.reference.absolute.v;
+    return Vec3(v.norm() > 1e-3 ? Vec3(-25.0 * v.normalized()) : Vec3(Vec3::Zero()));
+  });
+  CHECK(max_nu > 1.2);
+  CHECK(max_nu <= r->controller.params().speed.nu_max + 1e-12);
+  CHECK(held_ticks > free_ticks + 200);
+  go_back(*r);
+  // the learned speed profile now replays slower with nobody pushing
+  const int next_ticks = cooperate(*r, [](Rig&) { return Vec3(Vec3::Zero()); });
+  CHECK(next_ticks > free_ticks + 100);
+}
+
+TEST(Controller, NonFiniteMeasurementFaultsWithSafeTorques) {
+  auto r = make_rig();
+  ControllerInput in;
+  in.q = r->plant.q;
+  in.qd = r->plant.qd;
+  in.q(3) = NAN;
+  ControllerOutput out;
+  CHECK(r->controller.tick(in, out) == Status::kFallback);
+  CHECK(out.tau.allFinite());
+  CHECK(r->controller.state() == ControllerState::kFaulted);
+  CHECK(r->controller.last_error() == Status::kNonFinite);
+  CHECK(r->controller.start_demonstration() == Status::kWrongState);
+  (void)r->tick();
+  CHECK(ok(r->controller.clear_fault()));
+  CHECK(r->controller.state() == ControllerState::kIdle);
+}
