@@ -1,1 +1,1 @@
-coop_add_test(coop_test_control SOURCES test_task_space.cpp test_impedance.cpp)
+coop_add_test(coop_test_control SOURCES test_task_space.cpp test_impedance.cpp test_closed_loop.cpp)

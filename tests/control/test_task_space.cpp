@@ -241,3 +241,56 @@ TEST(TaskSpace, PureRelativeMotionLeavesAbsolutePositionFixed) {
     CHECK((x1.p_r - s.x.p_r).norm() >= 0.5 * h * xdot.segment<3>(6).norm());
   }
 }
+
+TEST(TaskSpace, FacingGraspsNeedTheNominalRelativeRotation) {
+  // TCPs facing each other: R_r = R_x(pi +- delta). (15) with the paper's identity nominal flips q_a by
+  // ~pi between +delta and -delta; with q_r_nominal = R_x(pi) it moves by ~delta/2 only.
+  Pose t1;
+  t1.R = Eigen::AngleAxisd(0.4, Vec3(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  Pose t2a = t1, t2b = t1;
+  const double delta = 1e-3;
+  t2a.R = t1.R * Eigen::AngleAxisd(M_PI + delta, Vec3::UnitX()).toRotationMatrix();
+  t2b.R = t1.R * Eigen::AngleAxisd(M_PI - delta, Vec3::UnitX()).toRotationMatrix();
+  TaskCoordinates xa, xb;
+  CHECK(compute_task_coordinates(t1, t2a, xa) == Status::kOk);
+  CHECK(compute_task_coordinates(t1, t2b, xb) == Status::kOk);
+  CHECK(orientation_error(xa.q_a, xb.q_a).norm() > 3.0);
+  const Quat nominal(Eigen::AngleAxisd(M_PI, Vec3::UnitX()));
+  CHECK(compute_task_coordinates(t1, t2a, xa, nominal) == Status::kOk);
+  CHECK(compute_task_coordinates(t1, t2b, xb, nominal) == Status::kOk);
+  CHECK(orientation_error(xa.q_a, xb.q_a).norm() <= delta * 1.01);
+  // the absolute frame is halfway between R_1 and R_2 C^T
+  const Mat3 R_a = to_rotation_matrix(xa.q_a);
+  COOP_CHECK_NEAR_MAT(R_a.transpose() * t2a.R * to_rotation_matrix(nominal).transpose(), t1.R.transpose() * R_a, 1e-12);
+  // relative coordinates do not depend on the nominal rotation
+  TaskCoordinates x_plain;
+  CHECK(compute_task_coordinates(t1, t2a, x_plain) == Status::kOk);
+  CHECK(quat_distance(x_plain.q_r, xa.q_r) <= 1e-15);
+  CHECK(compute_task_coordinates(t1, t2a, xa, Quat(0, 0, 0, 0)) == Status::kBadQuaternion);
+}
+
+TEST(TaskSpace, JacobianAndBiasWithNominalRelativeRotationMatchFiniteDifferences) {
+  test::Rng rng(18);
+  Bimanual b;
+  double worst_v = 0, worst_a = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Vec14 q = random_q(rng);
+    const Quat nominal = rng.quat();
+    Vec14 qd;
+    for (int j = 0; j < 14; ++j) qd[j] = rng.uniform(-1, 1);
+    auto state = [&](const Vec14& qq, const Vec14& qqd) {
+      TaskSpaceState s;
+      CHECK(compute_task_space(b.arm(0, qq, qqd), b.arm(1, qq, qqd), qqd, s, nominal) == Status::kOk);
+      return s;
+    };
+    const TaskSpaceState s = state(q, qd);
+    if (s.x.q_r_aligned.w() < 0.05) continue;
+    const double h = 1e-5;
+    const TaskCoordinates xp = state(q + h * qd, Vec14::Zero()).x, xm = state(q - h * qd, Vec14::Zero()).x;
+    worst_v = std::max(worst_v, (orientation_error(xp.q_a, xm.q_a) / (2 * h) - s.xdot_e.segment<3>(3)).cwiseAbs().maxCoeff());
+    const Vec12 fd = (state(q + h * qd, qd).J_e * qd - state(q - h * qd, qd).J_e * qd) / (2 * h);
+    worst_a = std::max(worst_a, (fd - s.Jdot_qdot_e).cwiseAbs().maxCoeff());
+  }
+  CHECK_COMPARE(worst_v, <=, 1e-7);
+  CHECK_COMPARE(worst_a, <=, 1e-7);
+}

@@ -3,6 +3,7 @@
 #include "coop/control/impedance.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "coop/math/quaternion.hpp"
 
@@ -136,9 +137,10 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   data.g_last.tail<7>() = arm_2.g;
 
   // --- task space (11)-(22) ------------------------------------------------------------------------
-  if (compute_task_space(arm_1, arm_2, qdot, data.ts) != Status::kOk) {
+  const Status ts_status = compute_task_space(arm_1, arm_2, qdot, data.ts, params.q_r_nominal);
+  if (ts_status != Status::kOk) {
     fallback_torque(arm_1, arm_2, qdot, params, data, out);
-    return Status::kNonFinite;
+    return ts_status;  // kNonFinite, or kBadQuaternion for a bad q_r_nominal
   }
   const TaskSpaceState& ts = data.ts;
 
@@ -256,6 +258,34 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   limit_and_store(tau, params, data, out.flags);
   out.tau = tau;
   return limited_status(out.flags);
+}
+
+ControlParams params_with_model_limits(const BimanualModel& model, const ControlParams& params) noexcept {
+  ControlParams p = params;
+  for (std::size_t a = 0; a < 2; ++a) {
+    for (std::size_t j = 0; j < 7; ++j) {
+      const int i = int(7 * a + j);
+      const Scalar limit = model.arm[a].limits[j].tau_max;
+      if (std::isfinite(limit) && limit > Scalar(0) && limit < std::fabs(p.tau_max[i])) p.tau_max[i] = limit;
+    }
+  }
+  return p;
+}
+
+Status control_tick(const BimanualModel& model, BimanualData& model_data, const Vec14& q, const Vec14& qdot,
+                    const BimanualReference& reference, const ImpedanceGains& gains, const ControlParams& params,
+                    ControlData& data, ControlOutput& out) noexcept {
+  const ControlParams p = params_with_model_limits(model, params);
+  data.model_status = compute_bimanual_tick(model, model_data, q, qdot, data.arms);
+  if (data.model_status != Status::kOk) {
+    out.flags = ControlFlags{};
+    data.factors_valid = false;
+    ArmKinDyn unknown;  // gravity unknown: fallback_torque uses the last finite one
+    unknown.g.setConstant(std::numeric_limits<Scalar>::quiet_NaN());
+    fallback_torque(unknown, unknown, qdot, p, data, out);
+    return data.model_status;
+  }
+  return control_tick(data.arms[0], data.arms[1], qdot, reference, gains, p, data, out);
 }
 
 Status task_inertia(const ControlData& data, Mat12& M_e) noexcept {

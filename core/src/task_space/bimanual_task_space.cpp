@@ -18,22 +18,30 @@ Vec3 modified_rodrigues(const Quat& q) noexcept {
 
 }  // namespace
 
-Status compute_task_coordinates(const Pose& tcp_1, const Pose& tcp_2, TaskCoordinates& out) noexcept {
-  if (!pose_finite(tcp_1) || !pose_finite(tcp_2)) return Status::kNonFinite;
+Status compute_task_coordinates(const Pose& tcp_1, const Pose& tcp_2, TaskCoordinates& out,
+                                const Quat& q_r_nominal) noexcept {
+  if (!pose_finite(tcp_1) || !pose_finite(tcp_2) || !q_r_nominal.coeffs().allFinite()) return Status::kNonFinite;
+  const Scalar n_nominal = q_r_nominal.norm();
+  if (!(n_nominal > Scalar(0.5))) return Status::kBadQuaternion;
   const Quat q_1 = to_quaternion(tcp_1.R);
   const Quat q_2 = to_quaternion(tcp_2.R);
   // (17): q_r = conj(q_1) * q_2, on w >= 0 so that theta_21 = 2 acos(w_r) is in [0, pi].
   Quat q_r = q_1.conjugate() * q_2;
   if (q_r.w() < Scalar(0)) q_r.coeffs() = -q_r.coeffs();
   q_r.normalize();
+  // what (15) halves: q_r itself (paper, nominal = identity) or q_r re-aligned to the grasp, w >= 0
+  Quat q_al = q_r * Quat(q_r_nominal.coeffs() / n_nominal).conjugate();
+  if (q_al.w() < Scalar(0)) q_al.coeffs() = -q_al.coeffs();
+  q_al.normalize();
   // (15): q_a = q_1 * q_k21(theta_21 / 2). Half rotation of (w, v), w >= 0: normalise (1 + w, v).
-  Quat half(Scalar(1) + q_r.w(), q_r.x(), q_r.y(), q_r.z());
+  Quat half(Scalar(1) + q_al.w(), q_al.x(), q_al.y(), q_al.z());
   half.normalize();  // |.|^2 = 2 (1 + w) >= 2: never zero
   out.q_a = q_1 * half;
   out.q_r = q_r;
+  out.q_r_aligned = q_al;
   out.p_a = Scalar(0.5) * (tcp_1.p + tcp_2.p);              // (11)
   out.p_r = tcp_1.R.transpose() * (tcp_2.p - tcp_1.p);      // (13) = (16)
-  out.u_b = tcp_1.R * modified_rodrigues(q_r);
+  out.u_b = tcp_1.R * modified_rodrigues(q_al);
   return Status::kOk;
 }
 
@@ -62,14 +70,15 @@ void compute_extended_jacobian(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, c
 }
 
 Status compute_task_space(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot,
-                          TaskSpaceState& out) noexcept {
+                          TaskSpaceState& out, const Quat& q_r_nominal) noexcept {
   using namespace task_rows;
   if (!qdot.allFinite() || !arm_1.J.allFinite() || !arm_2.J.allFinite() || !arm_1.Jdot_qdot.allFinite() ||
       !arm_2.Jdot_qdot.allFinite()) {
     return Status::kNonFinite;
   }
   TaskCoordinates x;
-  if (compute_task_coordinates(arm_1.tcp, arm_2.tcp, x) != Status::kOk) return Status::kNonFinite;
+  const Status s = compute_task_coordinates(arm_1.tcp, arm_2.tcp, x, q_r_nominal);
+  if (s != Status::kOk) return s;
   out.x = x;
   compute_extended_jacobian(arm_1, arm_2, x, out.J_e);
   out.xdot_e.noalias() = out.J_e * qdot;
@@ -90,9 +99,10 @@ Status compute_task_space(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const 
 
   // Absolute rotation: omega_a = (w_1 + w_2)/2 - S(u)(w_2 - w_1)/2, so
   // omega_a' = (w_1' + w_2')/2 - S(u)(w_2' - w_1')/2 + S(w_2 - w_1) u'/2,
-  // u = R_1 m(q_r), u' = w_1 x u + R_1 m', with q_r' = 1/2 (0, omega_r) * q_r (spatial, frame 1).
+  // u = R_1 m(q_al), u' = w_1 x u + R_1 m', with q_al' = 1/2 (0, omega_r) * q_al (spatial, frame 1; the
+  // constant nominal offset on the right does not change the angular velocity).
   const Vec3 omega_r = R_1T * (w_2 - w_1);
-  const Quat& q_r = x.q_r;
+  const Quat& q_r = x.q_r_aligned;
   const Vec3 v_r(q_r.x(), q_r.y(), q_r.z());
   const Scalar w_r = q_r.w();
   const Scalar w_r_dot = Scalar(-0.5) * omega_r.dot(v_r);

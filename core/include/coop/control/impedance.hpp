@@ -19,10 +19,12 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cstdint>
 
 #include "coop/math/types.hpp"
 #include "coop/model/arm_state.hpp"
+#include "coop/model/bimanual_model.hpp"
 #include "coop/status.hpp"
 #include "coop/task_space/bimanual_task_space.hpp"
 
@@ -74,6 +76,9 @@ struct BimanualReference {
 /// Fixed parameters of the law and its safety layer (docs/control.md "Robustness").
 struct ControlParams {
   StiffnessMode mode = StiffnessMode::kAcceleration;
+  /// Nominal relative rotation of the grasp for the absolute orientation (bimanual_task_space.hpp):
+  /// identity = the paper's (15); set it to q_r at the grasp when the TCPs face each other (theta_21 ~ pi).
+  Quat q_r_nominal = Quat::Identity();
   /// Damped inversion: M_e^-1 is Jacobi-scaled to unit diagonal, A = D^-1/2 M_e^-1 D^-1/2; its eigenvalues
   /// are floored at lambda_floor (M_e = D^-1/2 V diag(1 / max(lambda_i, lambda_floor)) V^T D^-1/2).
   /// A's eigenvalues lie in (0, 12]; the floor caps the scaled condition number at 12 / lambda_floor.
@@ -133,6 +138,8 @@ struct ControlData {
   Vec14 tau_prev = Vec14::Zero();
   bool has_tau_prev = false;
   Vec14 g_last = Vec14::Zero();        ///< last finite gravity torque (fallback when g is not finite)
+  std::array<ArmKinDyn, 2> arms{};     ///< the model's outputs of the last tick (model overload only)
+  Status model_status = Status::kOk;   ///< what the model returned in the last tick (model overload only)
 };
 
 /// Forget the previous command (the first tick after this is not rate-limited) and the stored gravity.
@@ -154,6 +161,18 @@ void reset_control_data(ControlData& data, const Vec14& tau_current) noexcept;
 [[nodiscard]] Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot,
                                   const BimanualReference& reference, const ImpedanceGains& gains,
                                   const ControlParams& params, ControlData& data, ControlOutput& out) noexcept;
+
+/// The full tick from measured joint positions and velocities: the model (compute_bimanual_tick: TCP poses,
+/// J, J' q', H, h with the carried object, g) then the law above. Torque limits: the smaller of
+/// params.tau_max and the model's JointLimits::tau_max per joint. A model error (non-finite q or q') gives
+/// the fallback torque (last finite gravity, joint damping where q' is finite) and the model's status.
+/// The model's outputs stay in data.arms for logging.
+[[nodiscard]] Status control_tick(const BimanualModel& model, BimanualData& model_data, const Vec14& q,
+                                  const Vec14& qdot, const BimanualReference& reference, const ImpedanceGains& gains,
+                                  const ControlParams& params, ControlData& data, ControlOutput& out) noexcept;
+
+/// params with tau_max set from the model's joint limits (arm 1 then arm 2).
+[[nodiscard]] ControlParams params_with_model_limits(const BimanualModel& model, const ControlParams& params) noexcept;
 
 /// The safe fallback torque alone: g (or the last finite g) - fallback_damping .* theta' (0 where theta' is
 /// not finite), saturated to tau_max and rate-limited like the law. Updates data.tau_prev.

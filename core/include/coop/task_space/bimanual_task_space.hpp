@@ -17,6 +17,14 @@
 //    omega_a = 1/2 (I + S(u)) omega_1 + 1/2 (I - S(u)) omega_2,   u = R_1 vec(q_r) / (1 + w_r),
 // u = tan(theta_21 / 4) k_21 in tau_b (modified Rodrigues parameters of q_r). u = 0 is exactly (19).
 //
+// Facing grasps (beyond the paper): (15) takes half of the relative rotation, which is undefined at
+// theta_21 = pi -- exactly the case of two TCPs facing each other across an object (the default bimanual
+// layout: z_tcp1 = -y_b, z_tcp2 = +y_b). Every function takes a constant nominal relative rotation c
+// (q_r_nominal, default identity = the paper): the absolute orientation is then taken between R_1 and the
+// re-aligned R_2 C^T, q_a = q_1 * sqrt(q_r * conj(c)), well defined while the relative rotation stays
+// within 180 degrees of c. The relative coordinates (13)-(14) are unchanged, and so is omega_a (the offset
+// is constant); u uses q_r * conj(c). Set c = q_r at the grasp (e.g. at the model's q_home).
+//
 // Everything here is fixed-size, allocation-free and runs in bounded time.
 #pragma once
 
@@ -40,7 +48,8 @@ struct TaskCoordinates {
   Quat q_a = Quat::Identity(); ///< (15) absolute orientation in tau_b
   Vec3 p_r = Vec3::Zero();     ///< (13)/(16) relative position, in frame 1 [m]
   Quat q_r = Quat::Identity(); ///< (14)/(17) relative orientation q_1^-1 q_2, w >= 0
-  Vec3 u_b = Vec3::Zero();     ///< tan(theta_21/4) k_21 in tau_b (MRP of q_r rotated to tau_b), see header
+  Quat q_r_aligned = Quat::Identity();  ///< q_r * conj(q_r_nominal), w >= 0: what (15) halves
+  Vec3 u_b = Vec3::Zero();     ///< tan(theta/4) k of q_r_aligned, rotated to tau_b (see header)
 };
 
 /// Everything the control law needs from the task space in one tick.
@@ -53,10 +62,11 @@ struct TaskSpaceState {
 
 /// (11)-(17): absolute and relative coordinates from both TCP poses in tau_b. The rotation matrices
 /// are converted with Shepperd's method; q_r is put on the w >= 0 hemisphere (theta_21 in [0, pi]),
-/// q_a = q_1 * sqrt(q_r). Non-orthonormal input is not checked here (the model produces rotations).
-/// Note: q_a (15) is discontinuous where theta_21 crosses pi (the half rotation flips): keep the
-/// grasp's relative rotation away from 180 degrees (docs/control.md).
-[[nodiscard]] Status compute_task_coordinates(const Pose& tcp_1, const Pose& tcp_2, TaskCoordinates& out) noexcept;
+/// q_a = q_1 * sqrt(q_r * conj(q_r_nominal)). Non-orthonormal input is not checked here (the model produces rotations).
+/// Note: q_a (15) is discontinuous where the aligned relative rotation crosses pi (the half rotation
+/// flips): pass the grasp's relative rotation as q_r_nominal (header, docs/control.md).
+[[nodiscard]] Status compute_task_coordinates(const Pose& tcp_1, const Pose& tcp_2, TaskCoordinates& out,
+                                              const Quat& q_r_nominal = Quat::Identity()) noexcept;
 
 /// The absolute Jacobian J_a (6 x 14, exact form of (19), see header) and the relative Jacobian J_r (22)
 /// written into J_e = [J_a; J_r] from both arms' geometric Jacobians (rows linear, angular; tau_b).
@@ -65,8 +75,9 @@ void compute_extended_jacobian(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, c
 
 /// The full task space of one tick: X_e, J_e, X_e' = J_e theta' and J_e' theta' (analytic, from
 /// arm_i.Jdot_qdot and the arms' TCP twists). theta' = [theta_1'; theta_2'].
-/// Returns kNonFinite (and leaves out untouched) when an input is not finite, kOk otherwise.
+/// Returns kNonFinite (and leaves out untouched) when an input is not finite, kBadQuaternion when
+/// q_r_nominal is far from unit norm (< 0.5; otherwise it is normalised), kOk otherwise.
 [[nodiscard]] Status compute_task_space(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot,
-                                        TaskSpaceState& out) noexcept;
+                                        TaskSpaceState& out, const Quat& q_r_nominal = Quat::Identity()) noexcept;
 
 }  // namespace coop

@@ -1,0 +1,229 @@
+// Closed loop on the LWR-4 bimanual model as plant: H q'' = tau + tau_ext - h, integrated in the test with
+// semi-implicit Euler (4 sub-steps per 1 ms control tick, torque held). The controller runs the full
+// tick from (q, q') through the model overload of control_tick.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "coop/control/impedance.hpp"
+#include "coop/math/linalg.hpp"
+#include "coop/math/quaternion.hpp"
+#include "coop/model/bimanual_model.hpp"
+#include "test_helpers.hpp"
+
+using namespace coop;
+
+namespace {
+
+constexpr double kDt = 0.001;
+constexpr int kSubsteps = 4;
+
+/// Critically damped e'' + 2 w e' + w^2 e = 0 from rest: |e|/e0 = (1 + w t) exp(-w t); 2% band at w t = 5.834.
+double predicted_settling_2pct(double K) { return 5.8339 / std::sqrt(K); }
+
+struct Sim {
+  BimanualModel model = make_default_bimanual_model();
+  BimanualData plant_data, ctrl_data;
+  Vec14 q, qd = Vec14::Zero();
+  ControlData data;
+  ControlOutput out;
+  Vec3 F_abs = Vec3::Zero();  ///< external force on the absolute coordinates (F/2 on each TCP)
+
+  Quat q_r_nominal = Quat::Identity();
+
+  /// Facing grasps (theta_21 = pi): the nominal relative rotation is q_r at q_home.
+  Sim() {
+    q << model.q_home[0], model.q_home[1];
+    q_r_nominal = coordinates().q_r;
+  }
+
+  TaskCoordinates coordinates() {
+    std::array<ArmKinDyn, 2> a;
+    CHECK(compute_bimanual_tick(model, plant_data, q, qd, a) == Status::kOk);
+    TaskCoordinates x;
+    CHECK(compute_task_coordinates(a[0].tcp, a[1].tcp, x, q_r_nominal) == Status::kOk);
+    return x;
+  }
+
+  Status tick(const BimanualReference& ref, const ImpedanceGains& gains, ControlParams params) {
+    params.q_r_nominal = q_r_nominal;
+    const Status s = control_tick(model, ctrl_data, q, qd, ref, gains, params, data, out);
+    const Vec14 tau = out.tau;
+    const double h = kDt / kSubsteps;
+    for (int k = 0; k < kSubsteps; ++k) {
+      std::array<ArmKinDyn, 2> a;
+      CHECK(compute_bimanual_tick(model, plant_data, q, qd, a) == Status::kOk);
+      Vec14 rhs = tau;
+      rhs.head<7>() += a[0].J.topRows<3>().transpose() * (0.5 * F_abs) - a[0].h;
+      rhs.tail<7>() += a[1].J.topRows<3>().transpose() * (0.5 * F_abs) - a[1].h;
+      Vec14 qdd;
+      qdd.head<7>() = a[0].H.llt().solve(rhs.head<7>());
+      qdd.tail<7>() = a[1].H.llt().solve(rhs.tail<7>());
+      qd += h * qdd;
+      q += h * qd;
+    }
+    return s;
+  }
+};
+
+/// Physical (kForce) gains: translations as the paper's N/m, rotations scaled to the wrist inertia
+/// (~0.05 kg m^2) so that the explicit damping stays well inside the 1 kHz sampling limit D dt / M < 2.
+ImpedanceGains force_mode_gains() {
+  ImpedanceGains g;
+  g.K_aq = Vec3::Constant(20.0);
+  g.D_aq = Vec3::Constant(2.0);
+  g.K_rq = Vec3::Constant(50.0);
+  g.D_rq = Vec3::Constant(3.0);
+  return g;
+}
+
+BimanualReference reference_at(const TaskCoordinates& x) {
+  BimanualReference r;
+  r.absolute.p = x.p_a;
+  r.absolute.q = x.q_a;
+  r.relative.p = x.p_r;
+  r.relative.q = x.q_r;
+  return r;
+}
+
+/// Time after which |e(t)| stays below 2% of |e(0)|.
+struct Settling {
+  double e0 = -1, t_settle = 0;
+  void add(double t, double e) {
+    if (e0 < 0) e0 = e;
+    if (e > 0.02 * e0) t_settle = t;
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(ClosedLoop){};
+
+TEST(ClosedLoop, ErrorsSettleLikeTheSecondOrderPrediction) {
+  Sim sim;
+  const TaskCoordinates x0 = sim.coordinates();
+  BimanualReference ref = reference_at(x0);
+  ref.absolute.p += Vec3(0.04, -0.03, 0.02);                                 // 5.4 cm
+  ref.absolute.q = quat_from_rotation_vector(Vec3(0.05, 0.03, -0.04)) * x0.q_a;  // ~4 deg
+  ref.relative.p += Vec3(0.0, 0.01, 0.0);                                    // 1 cm (frame 1)
+  ref.relative.q = quat_from_rotation_vector(Vec3(0.0, 0.0, 0.03)) * x0.q_r;
+  const ImpedanceGains gains;  // paper defaults, D = 2 sqrt(K)
+  const ControlParams params;  // default limits incl. the 1000 Nm/s rate limit
+  Settling s_ap, s_aq, s_rp, s_rq;
+  int saturated = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const Status st = sim.tick(ref, gains, params);
+    CHECK(st == Status::kOk || st == Status::kSaturated);
+    saturated += (st == Status::kSaturated) ? 1 : 0;
+    const double t = k * kDt;
+    s_ap.add(t, sim.out.task.e_ap.norm());
+    s_aq.add(t, sim.out.task.e_aq.norm());
+    s_rp.add(t, sim.out.task.e_rp.norm());
+    s_rq.add(t, sim.out.task.e_rq.norm());
+  }
+  const double T_a = predicted_settling_2pct(100), T_r = predicted_settling_2pct(800);
+  std::printf("\n  settling (2%%): abs pos %.3f s, abs rot %.3f s (pred %.3f); rel pos %.3f s, rel rot %.3f s (pred %.3f); "
+              "saturated ticks %d\n",
+              s_ap.t_settle, s_aq.t_settle, T_a, s_rp.t_settle, s_rq.t_settle, T_r, saturated);
+  CHECK(std::fabs(s_ap.t_settle - T_a) <= 0.2 * T_a);
+  CHECK(std::fabs(s_aq.t_settle - T_a) <= 0.2 * T_a);
+  CHECK(std::fabs(s_rp.t_settle - T_r) <= 0.2 * T_r);
+  CHECK(std::fabs(s_rq.t_settle - T_r) <= 0.2 * T_r);
+  CHECK(sim.out.task.e_ap.norm() < 1e-4);
+  CHECK(sim.out.task.e_rp.norm() < 1e-5);
+}
+
+TEST(ClosedLoop, ExternalForceOnAbsoluteCoordinatesForceMode) {
+  // kForce (K in N/m): steady-state displacement F / K_ap, relative pose held (< 1 mm at all times).
+  Sim sim;
+  const TaskCoordinates x0 = sim.coordinates();
+  const BimanualReference ref = reference_at(x0);
+  const ImpedanceGains gains = force_mode_gains();
+  ControlParams params;
+  params.mode = StiffnessMode::kForce;
+  sim.F_abs = Vec3(5.0, 0.0, -3.0);  // N
+  double worst_rel = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Status st = sim.tick(ref, gains, params);
+    CHECK(st == Status::kOk);
+    worst_rel = std::max(worst_rel, sim.out.task.e_rp.norm());
+  }
+  const Vec3 displacement = -sim.out.task.e_ap;  // p_a - p_ad
+  const Vec3 expected = gains.K_ap.inverse() * sim.F_abs;
+  std::printf("\n  force mode: displacement (%.5f %.5f %.5f) expected (%.5f %.5f %.5f), worst relative %.2e m\n",
+              displacement.x(), displacement.y(), displacement.z(), expected.x(), expected.y(), expected.z(),
+              worst_rel);
+  CHECK((displacement - expected).norm() <= 0.01 * expected.norm());
+  CHECK(worst_rel < 1e-3);
+  CHECK(sim.out.task.e_rp.norm() < 1e-5);  // and none at steady state
+}
+
+TEST(ClosedLoop, ExternalForceAccelerationModeMatchesItsPrediction) {
+  // The paper's literal law (K in 1/s^2): K e = -M_e^-1 f_e at steady state.
+  Sim sim;
+  const TaskCoordinates x0 = sim.coordinates();
+  const BimanualReference ref = reference_at(x0);
+  const ImpedanceGains gains;
+  const ControlParams params;
+  sim.F_abs = Vec3(0.0, 4.0, 2.0);
+  double worst_rel = 0;
+  for (int k = 0; k < 3000; ++k) {
+    CHECK(sim.tick(ref, gains, params) == Status::kOk);
+    worst_rel = std::max(worst_rel, sim.out.task.e_rp.norm());
+  }
+  // prediction from the factors of the last tick: the external torque J_a^T F is J_e^T [F; 0; 0; 0]
+  Vec12 f_e = Vec12::Zero();
+  f_e.head<3>() = sim.F_abs;
+  const Vec12 acc = sim.data.Minv * f_e;  // J_e H^-1 J_e^T f_e
+  const Vec3 expected_abs = gains.K_ap.inverse() * acc.head<3>();
+  const Vec3 expected_rel = acc.segment<3>(6).cwiseQuotient(gains.K_rp);
+  std::printf("\n  acceleration mode: abs displacement %.5f m (pred %.5f; F/K_ap would be %.5f), rel %.2e m (pred %.2e)\n",
+              sim.out.task.e_ap.norm(), expected_abs.norm(), sim.F_abs.norm() / 100, sim.out.task.e_rp.norm(),
+              expected_rel.norm());
+  CHECK((-sim.out.task.e_ap - expected_abs).norm() <= 0.01 * expected_abs.norm());
+  CHECK((-sim.out.task.e_rp - expected_rel).norm() <= 0.02 * expected_rel.norm() + 1e-7);
+}
+
+TEST(ClosedLoop, AnisotropicAbsoluteStiffness) {
+  // K_ap = R diag(40, 400, 400) R^T (soft along the path tangent R e_x, stiff across), kForce.
+  Sim sim;
+  const TaskCoordinates x0 = sim.coordinates();
+  const BimanualReference ref = reference_at(x0);
+  ImpedanceGains gains = force_mode_gains();
+  const Mat3 R = Eigen::AngleAxisd(0.6, Vec3(0.2, 0.3, 1).normalized()).toRotationMatrix();
+  gains.K_ap = R * Vec3(40, 400, 400).asDiagonal() * R.transpose();
+  gains.D_ap = 2 * spd_sqrt(gains.K_ap);
+  ControlParams params;
+  params.mode = StiffnessMode::kForce;
+  sim.F_abs = 4.0 * (R.col(0) + R.col(1)).normalized();  // equal force along soft and stiff axes
+  for (int k = 0; k < 20000; ++k) CHECK(sim.tick(ref, gains, params) == Status::kOk);
+  const Vec3 d = -sim.out.task.e_ap;
+  const double along_soft = d.dot(R.col(0)), along_stiff = d.dot(R.col(1));
+  const double f = sim.F_abs.dot(R.col(0));
+  std::printf("\n  anisotropic: soft %.5f m (F/K %.5f), stiff %.5f m (F/K %.5f)\n", along_soft, f / 40, along_stiff,
+              f / 400);
+  CHECK(std::fabs(along_soft - f / 40) <= 0.01 * f / 40);
+  CHECK(std::fabs(along_stiff - f / 400) <= 0.02 * f / 400);
+  CHECK(std::fabs(d.dot(R.col(2))) <= 0.01 * f / 400);
+  CHECK(along_soft / along_stiff > 9.0);
+}
+
+TEST(ClosedLoop, NonFiniteMeasurementGivesSafeTorque) {
+  Sim sim;
+  const BimanualReference ref = reference_at(sim.coordinates());
+  const ImpedanceGains gains;
+  const ControlParams params;
+  for (int k = 0; k < 10; ++k) CHECK(sim.tick(ref, gains, params) == Status::kOk);
+  const Vec14 tau_good = sim.out.tau;
+  Vec14 q_bad = sim.q;
+  q_bad[2] = NAN;
+  ControlParams p = params;
+  p.q_r_nominal = sim.q_r_nominal;
+  const Status s = control_tick(sim.model, sim.ctrl_data, q_bad, sim.qd, ref, gains, p, sim.data, sim.out);
+  CHECK(s == Status::kNonFinite);
+  CHECK(sim.out.flags.fallback);
+  CHECK(sim.out.tau.allFinite());
+  // at rest on the reference the law is gravity compensation: the fallback keeps it (last finite g)
+  CHECK((sim.out.tau - tau_good).norm() < 1.0);
+}
