@@ -31,6 +31,18 @@ struct LinkReport {
   bool link_failed = false;        ///< the link gave up (EtherCAT bad cycles over the limit, carrier error)
 };
 
+/// A monotonic clock for the links' receive deadlines (host: cia402/posix_clock.hpp; board: a timer).
+class MonotonicClock {
+ public:
+  [[nodiscard]] virtual std::int64_t now_ns() noexcept = 0;
+
+ protected:
+  MonotonicClock() = default;
+  ~MonotonicClock() = default;
+  MonotonicClock(const MonotonicClock&) = default;
+  MonotonicClock& operator=(const MonotonicClock&) = default;
+};
+
 /// The fieldbus below the port (the adapter boundary). One receive_inputs() then one send_outputs() per cycle.
 class ProcessDataLink {
  public:

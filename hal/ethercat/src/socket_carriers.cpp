@@ -1,0 +1,152 @@
+#include "coop/hal/ethercat/socket_carriers.hpp"
+
+#include <arpa/inet.h>
+#include <errno.h>
+#include <linux/if_packet.h>
+#include <net/ethernet.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstring>
+
+namespace coop::hal::ethercat {
+
+namespace {
+
+Status wait_readable(int fd, std::int64_t timeout_ns) {
+  pollfd p{fd, POLLIN, 0};
+  timespec ts{};
+  if (timeout_ns < 0) timeout_ns = 0;
+  ts.tv_sec = timeout_ns / 1'000'000'000;
+  ts.tv_nsec = timeout_ns % 1'000'000'000;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const int r = ppoll(&p, 1, &ts, nullptr);
+    if (r > 0) return Status::kOk;
+    if (r == 0) return Status::kNotReady;
+    if (errno != EINTR) return Status::kWrongState;
+  }
+  return Status::kNotReady;
+}
+
+}  // namespace
+
+DatagramEthercatCarrier::~DatagramEthercatCarrier() {
+  if (owns_ && fd_ >= 0) ::close(fd_);
+}
+
+Status DatagramEthercatCarrier::send(const std::uint8_t* bytes, std::size_t size) noexcept {
+  const ssize_t w = ::send(fd_, bytes, size, MSG_NOSIGNAL | MSG_DONTWAIT);
+  if (w == ssize_t(size)) return Status::kOk;
+  if (w < 0 && (errno == EAGAIN || errno == ENOBUFS || errno == ECONNREFUSED || errno == EINTR)) return Status::kOk;  // lost
+  return Status::kWrongState;
+}
+
+Status DatagramEthercatCarrier::receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
+                                        std::int64_t timeout_ns) noexcept {
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const Status w = wait_readable(fd_, timeout_ns);
+    if (!ok(w)) return w;
+    const ssize_t r = ::recv(fd_, bytes, capacity, MSG_DONTWAIT);
+    if (r >= 0) {
+      size = std::size_t(r);
+      return Status::kOk;
+    }
+    if (errno == ECONNREFUSED || errno == EAGAIN || errno == EINTR) {
+      timeout_ns = 0;
+      continue;
+    }
+    return Status::kWrongState;
+  }
+  return Status::kNotReady;
+}
+
+Status open_udp(std::uint16_t local_port, std::uint16_t remote_port, int& fd_out) noexcept {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return Status::kWrongState;
+  const int one = 1;
+  (void)::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(local_port);
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return Status::kWrongState;
+  }
+  if (remote_port != 0) {
+    sockaddr_in r{};
+    r.sin_family = AF_INET;
+    r.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    r.sin_port = htons(remote_port);
+    if (::connect(fd, reinterpret_cast<const sockaddr*>(&r), sizeof r) != 0) {
+      ::close(fd);
+      return Status::kWrongState;
+    }
+  }
+  fd_out = fd;
+  return Status::kOk;
+}
+
+RawEthercatCarrier::~RawEthercatCarrier() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+Status RawEthercatCarrier::open(const char* interface_name, const Mac& peer) noexcept {
+  const int fd = ::socket(AF_PACKET, SOCK_RAW | SOCK_CLOEXEC, htons(kEtherType));
+  if (fd < 0) return (errno == EPERM || errno == EACCES || errno == EAFNOSUPPORT) ? Status::kNotReady : Status::kWrongState;
+  const unsigned index = if_nametoindex(interface_name);
+  if (index == 0) {
+    ::close(fd);
+    return Status::kNotReady;
+  }
+  sockaddr_ll a{};
+  a.sll_family = AF_PACKET;
+  a.sll_protocol = htons(kEtherType);
+  a.sll_ifindex = int(index);
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return Status::kNotReady;
+  }
+  fd_ = fd;
+  ifindex_ = int(index);
+  peer_ = peer;
+  return Status::kOk;
+}
+
+Status RawEthercatCarrier::send(const std::uint8_t* bytes, std::size_t size) noexcept {
+  if (fd_ < 0) return Status::kWrongState;
+  const ssize_t w = ::send(fd_, bytes, size, MSG_DONTWAIT);
+  if (w == ssize_t(size)) return Status::kOk;
+  if (w < 0 && (errno == EAGAIN || errno == ENOBUFS || errno == EINTR)) return Status::kOk;  // lost
+  return Status::kWrongState;
+}
+
+Status RawEthercatCarrier::receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
+                                   std::int64_t timeout_ns) noexcept {
+  if (fd_ < 0) return Status::kWrongState;
+  for (int k = 0; k < 64; ++k) {
+    const Status w = wait_readable(fd_, timeout_ns);
+    if (!ok(w)) return w;
+    sockaddr_ll from{};
+    socklen_t len = sizeof from;
+    const ssize_t r = ::recvfrom(fd_, bytes, capacity, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &len);
+    if (r < 0) {
+      if (errno == EAGAIN || errno == EINTR) continue;
+      return Status::kWrongState;
+    }
+    // Skip our own transmissions and frames of other stations.
+    if (from.sll_pkttype == PACKET_OUTGOING || r < 12 || std::memcmp(bytes + 6, peer_.b, 6) != 0) {
+      timeout_ns = 0;  // keep the caller's deadline approximately: only poll for what is already queued
+      continue;
+    }
+    size = std::size_t(r);
+    return Status::kOk;
+  }
+  return Status::kNotReady;
+}
+
+}  // namespace coop::hal::ethercat
