@@ -1,0 +1,94 @@
+// The whole controller's tick (Algorithm 1): Cooperating (model of both arms, task space, SS-DMPs, path
+// frame, stiffness, speed, law, phase sample) and Adapting (the same plus one re-encoding slice).
+// Not a timed test: numbers for the closing note. The robot is held still (fixed measurement), which costs
+// the same as a moving one: no branch of the tick depends on the motion's size.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "coop/controller/controller.hpp"
+#include "coop/model/bimanual_model.hpp"
+
+using namespace coop;
+
+namespace {
+
+struct ControllerRig {
+  BimanualModel model = make_default_bimanual_model();
+  Controller controller;
+  ControllerInput in;
+  ControllerOutput out;
+
+  ControllerRig() {
+    in.q << model.q_home[0], model.q_home[1];
+    in.qd.setZero();
+    if (!ok(controller.init(model, ControllerParams{}))) std::abort();
+    (void)controller.tick(in, out);
+    // a synthetic demonstration: the measured pose moves 0.2 m sideways over 3 s
+    if (!ok(controller.start_demonstration())) std::abort();
+    std::array<ArmKinDyn, 2> arms;
+    BimanualData data;
+    const Vec14 q0 = in.q;
+    for (int i = 0; i < 3500; ++i) {
+      const double s = std::min(1.0, i / 3000.0);
+      const double u = s * s * s * (10 - 15 * s + 6 * s * s);
+      // move both arms' first joints: a smooth absolute motion with the grip unchanged
+      in.q = q0;
+      in.q(0) += 0.25 * u;
+      in.q(7) += 0.25 * u;
+      (void)controller.tick(in, out);
+    }
+    (void)arms;
+    (void)data;
+    if (!ok(controller.stop_demonstration())) std::abort();
+    while (controller.state() == ControllerState::kEncoding) (void)controller.tick(in, out);
+    if (controller.state() != ControllerState::kReady) std::abort();
+    in.q = q0;
+  }
+  /// Tick until the controller is in `wanted` (starting a repetition from Ready when needed).
+  void reach(ControllerState wanted) {
+    for (long i = 0; i < 200000 && controller.state() != wanted; ++i) {
+      if (controller.state() == ControllerState::kReady) (void)controller.start_repetition();
+      (void)controller.tick(in, out);
+    }
+    if (controller.state() != wanted) std::abort();
+  }
+};
+
+ControllerRig& rig() {
+  static std::unique_ptr<ControllerRig> r(new ControllerRig);
+  return *r;
+}
+
+void run_state(benchmark::State& state, ControllerState wanted) {
+  ControllerRig& r = rig();
+  r.reach(wanted);
+  double worst_ns = 0;
+  std::size_t worst_work = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(r.controller.tick(r.in, r.out));
+    const auto t1 = std::chrono::steady_clock::now();
+    worst_ns = std::max(worst_ns, std::chrono::duration<double, std::nano>(t1 - t0).count());
+    worst_work = std::max(worst_work, r.out.work_samples);
+    if (r.controller.state() != wanted) {
+      state.PauseTiming();
+      r.reach(wanted);
+      state.ResumeTiming();
+    }
+  }
+  state.counters["worst_tick_ns"] = worst_ns;
+  state.counters["worst_work_samples"] = double(worst_work);
+  state.counters["controller_bytes"] = double(sizeof(Controller));
+}
+
+void BM_ControllerCooperatingTick(benchmark::State& state) { run_state(state, ControllerState::kCooperating); }
+void BM_ControllerAdaptingTick(benchmark::State& state) { run_state(state, ControllerState::kAdapting); }
+
+}  // namespace
+
+BENCHMARK(BM_ControllerCooperatingTick)->Name("controller/cooperating-tick");
+BENCHMARK(BM_ControllerAdaptingTick)->Name("controller/adapting-tick");
