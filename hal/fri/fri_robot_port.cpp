@@ -165,11 +165,10 @@ void FriRobotPort::end_cycle(std::size_t index) noexcept {
       ++c.not_commanding;
       bad = true;
     }
-    if (a.pending_krc_miss > 0) {
-      c.krc_missed += a.pending_krc_miss;
-      a.pending_krc_miss = 0;
-      bad = true;
-    }
+    // answers the KRC missed are counted, not judged here: the KRC judges them (quality -> MONITOR,
+    // which is a bad cycle above), and a measurement outage would otherwise count twice
+    c.krc_missed += a.pending_krc_miss;
+    a.pending_krc_miss = 0;
   }
   if (bad) {
     ++c.bad_cycles;
@@ -218,7 +217,7 @@ void FriRobotPort::advance_phase() noexcept {
       if (phase_cycles_ >= config_.switch_cycles) {
         phase_ = FriPortPhase::kCommanding;
         phase_cycles_ = 0;
-        for (Arm& a : arm_) a.counters.consecutive_bad = 0;
+        for (Arm& a : arm_) a.counters.consecutive_bad = a.counters.max_consecutive_bad = 0;
       }
       break;
     case FriPortPhase::kCommanding:

@@ -32,9 +32,9 @@ struct FriArmCounters {
   std::uint64_t low_quality = 0;     ///< cycles with quality below the commanding minimum
   std::uint64_t not_commanding = 0;  ///< commanding cycles in which the KRC was not in COMMAND
   std::uint64_t krc_missed = 0;      ///< answers the KRC reports as missed (its missCounter increments)
-  std::uint64_t bad_cycles = 0;      ///< cycles counted bad (any of the above four in that cycle)
+  std::uint64_t bad_cycles = 0;      ///< cycles counted bad (timeout, low quality or not commanding)
   std::uint32_t consecutive_bad = 0; ///< current run of bad cycles
-  std::uint32_t max_consecutive_bad = 0;
+  std::uint32_t max_consecutive_bad = 0;  ///< longest run since commanding last began
   // answers
   std::uint64_t commands_sent = 0;
   std::uint64_t send_errors = 0;

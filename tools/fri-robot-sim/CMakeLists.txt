@@ -1,0 +1,20 @@
+# fri-robot-sim: the emulated KUKA controller (KRC) of both arms for FRI (docs/fri.md).
+#  coop_fri_krc     the emulator (portable core + lock-step link) and its real-time UDP driver
+#  fri-robot-sim    the program
+if(NOT TARGET coop_hal_fri)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/hal/fri ${PROJECT_BINARY_DIR}/hal/fri)
+endif()
+
+add_library(coop_fri_krc STATIC krc_emulator.cpp krc_udp.cpp)
+target_include_directories(coop_fri_krc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_fri_krc PUBLIC coop::hal_fri coop::hal_fri_posix coop::hal)
+target_compile_options(coop_fri_krc PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+
+add_executable(fri-robot-sim main.cpp)
+target_link_libraries(fri-robot-sim PRIVATE coop_fri_krc)
+target_compile_options(fri-robot-sim PRIVATE -Wall -Wextra -Werror)
+if(TARGET coop_hal_mujoco)
+  target_link_libraries(fri-robot-sim PRIVATE coop::hal_mujoco)
+  target_compile_definitions(fri-robot-sim PRIVATE COOP_FRI_SIM_MUJOCO)
+endif()
+install(TARGETS fri-robot-sim RUNTIME DESTINATION bin)
