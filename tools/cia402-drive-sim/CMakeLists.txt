@@ -6,3 +6,11 @@ foreach(coop_fieldbus_dir cia402 can ethercat)
     add_subdirectory(${PROJECT_SOURCE_DIR}/hal/${coop_fieldbus_dir} ${CMAKE_BINARY_DIR}/hal/${coop_fieldbus_dir})
   endif()
 endforeach()
+
+# The simulated drives (library for the tests and the benchmark, program for users).
+if(TARGET coop_hal_can_posix AND TARGET coop_hal_ethercat_posix)
+  add_library(coop_cia402_drive_sim STATIC cia402_drive_sim.cpp)
+  target_include_directories(coop_cia402_drive_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(coop_cia402_drive_sim PUBLIC coop::hal coop::hal_can_posix coop::hal_ethercat_posix)
+  target_compile_options(coop_cia402_drive_sim PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+endif()

@@ -12,10 +12,17 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <ctime>
 
 namespace coop::hal::ethercat {
 
 namespace {
+
+std::int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return std::int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
 
 Status wait_readable(int fd, std::int64_t timeout_ns) {
   pollfd p{fd, POLLIN, 0};
@@ -128,8 +135,10 @@ Status RawEthercatCarrier::send(const std::uint8_t* bytes, std::size_t size) noe
 Status RawEthercatCarrier::receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
                                    std::int64_t timeout_ns) noexcept {
   if (fd_ < 0) return Status::kWrongState;
-  for (int k = 0; k < 64; ++k) {
-    const Status w = wait_readable(fd_, timeout_ns);
+  const std::int64_t deadline = now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  for (int k = 0; k < 256; ++k) {
+    const std::int64_t left = deadline - now_ns();
+    const Status w = wait_readable(fd_, left > 0 ? left : 0);
     if (!ok(w)) return w;
     sockaddr_ll from{};
     socklen_t len = sizeof from;
@@ -140,8 +149,7 @@ Status RawEthercatCarrier::receive(std::uint8_t* bytes, std::size_t capacity, st
     }
     // Skip our own transmissions and frames of other stations.
     if (from.sll_pkttype == PACKET_OUTGOING || r < 12 || std::memcmp(bytes + 6, peer_.b, 6) != 0) {
-      timeout_ns = 0;  // keep the caller's deadline approximately: only poll for what is already queued
-      continue;
+      continue;  // the caller's deadline still holds
     }
     size = std::size_t(r);
     return Status::kOk;

@@ -88,6 +88,8 @@ class CanCarrier {
  public:
   [[nodiscard]] virtual Status send(const CanFrame& frame) noexcept = 0;
   [[nodiscard]] virtual Status receive(CanFrame& frame, std::int64_t timeout_ns) noexcept = 0;
+  /// A file descriptor to wait on with poll() (host carriers), or -1.
+  [[nodiscard]] virtual int native_handle() const noexcept { return -1; }
 
  protected:
   CanCarrier() = default;

@@ -22,6 +22,7 @@ class DatagramCanCarrier final : public CanCarrier {
   [[nodiscard]] Status send(const CanFrame& frame) noexcept override;
   [[nodiscard]] Status receive(CanFrame& frame, std::int64_t timeout_ns) noexcept override;
   [[nodiscard]] int fd() const noexcept { return fd_; }
+  [[nodiscard]] int native_handle() const noexcept override { return fd_; }
   /// Frames lost by the carrier itself (a full socket buffer on send).
   [[nodiscard]] std::uint64_t send_drops() const noexcept { return send_drops_; }
 
@@ -53,6 +54,7 @@ class SocketCanCarrier final : public CanCarrier {
   [[nodiscard]] Status send(const CanFrame& frame) noexcept override;
   [[nodiscard]] Status receive(CanFrame& frame, std::int64_t timeout_ns) noexcept override;
   [[nodiscard]] int last_errno() const noexcept { return errno_; }
+  [[nodiscard]] int native_handle() const noexcept override { return fd_; }
 
  private:
   int fd_ = -1;

@@ -68,6 +68,8 @@ class EthercatCarrier {
                                        std::int64_t timeout_ns) noexcept = 0;
   /// True if frames carry the Ethernet header (raw), false for the UDP payload.
   [[nodiscard]] virtual bool with_ethernet() const noexcept = 0;
+  /// A file descriptor to wait on with poll() (host carriers), or -1.
+  [[nodiscard]] virtual int native_handle() const noexcept { return -1; }
 
  protected:
   EthercatCarrier() = default;

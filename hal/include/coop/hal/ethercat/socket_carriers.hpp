@@ -19,6 +19,7 @@ class DatagramEthercatCarrier final : public EthercatCarrier {
   [[nodiscard]] Status receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
                                std::int64_t timeout_ns) noexcept override;
   [[nodiscard]] bool with_ethernet() const noexcept override { return false; }
+  [[nodiscard]] int native_handle() const noexcept override { return fd_; }
 
  private:
   int fd_ = -1;
@@ -42,6 +43,7 @@ class RawEthercatCarrier final : public EthercatCarrier {
   [[nodiscard]] Status receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
                                std::int64_t timeout_ns) noexcept override;
   [[nodiscard]] bool with_ethernet() const noexcept override { return true; }
+  [[nodiscard]] int native_handle() const noexcept override { return fd_; }
 
  private:
   int fd_ = -1;
