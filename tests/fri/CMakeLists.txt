@@ -6,3 +6,7 @@ coop_add_test(coop_test_fri_codec SOURCES test_fri_codec.cpp LIBS coop::hal_fri)
 if(TARGET coop_fri_krc)
   coop_add_test(coop_test_fri_port SOURCES test_fri_port.cpp LIBS coop_fri_krc)
 endif()
+if(TARGET coop_fri_krc)
+  # real sockets on 127.0.0.1 (ephemeral ports), the KRC paced at 1 kHz on a thread: ~15 s
+  coop_add_test(coop_test_fri_loopback SOURCES test_fri_loopback.cpp LIBS coop_fri_krc TIMEOUT 120)
+endif()

@@ -4,6 +4,9 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
@@ -11,6 +14,20 @@
 #include "coop/hal/fri/fri_udp_transport.hpp"
 
 namespace coop::fri_sim {
+
+bool request_realtime(int priority) noexcept {
+  sched_param p{};
+  p.sched_priority = priority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0) return false;
+  (void)mlockall(MCL_CURRENT | MCL_FUTURE);
+  return true;
+}
+
+void release_realtime() noexcept {
+  sched_param p{};
+  p.sched_priority = 0;
+  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &p);
+}
 
 KrcUdpDriver::~KrcUdpDriver() { close(); }
 

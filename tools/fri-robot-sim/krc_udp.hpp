@@ -25,6 +25,12 @@ struct KrcUdpStats {
   double max_tick_lateness_s = 0.0;
 };
 
+/// Give the calling thread SCHED_FIFO at `priority` (1..99) and lock the process's memory, as FRI
+/// remotes and the KRC run. True when granted (root or CAP_SYS_NICE); false leaves it as it was.
+bool request_realtime(int priority) noexcept;
+/// Back to SCHED_OTHER for the calling thread.
+void release_realtime() noexcept;
+
 class KrcUdpDriver {
  public:
   KrcUdpDriver() = default;

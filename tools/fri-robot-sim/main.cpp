@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
   Vec14 q0;
   q0 << scene.model.q_home[0], scene.model.q_home[1];
   if (!ok(krc->reset(q0))) return 1;
+  if (!request_realtime(80)) std::printf("fri-robot-sim: no SCHED_FIFO (not root): timing may suffer\n");
   KrcUdpDriver driver;
   if (!ok(driver.open(udp))) {
     std::fprintf(stderr, "fri-robot-sim: cannot open the sockets\n");
