@@ -155,8 +155,9 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
     data.W[i] = ts.J_e.middleCols<7>(7 * i).transpose();
     data.llt_H[i].matrixL().solveInPlace(data.W[i]);
   }
-  data.Minv.noalias() = data.W[0].transpose() * data.W[0];
-  data.Minv.noalias() += data.W[1].transpose() * data.W[1];
+  // lazyProduct: coefficient-based, unrolled for these small fixed sizes (no GEMM blocking machinery)
+  data.Minv.noalias() = data.W[0].transpose().lazyProduct(data.W[0]);
+  data.Minv.noalias() += data.W[1].transpose().lazyProduct(data.W[1]);
 
   // --- damped inversion (docs/control.md): Jacobi scaling, Cholesky + inverse iteration, floor ---------
   const Vec12 diag = data.Minv.diagonal();
@@ -167,7 +168,9 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   }
   const Scalar diag_min = diag_max * Scalar(1e-12);  // a zero row of J_e: keep the scaling finite
   for (int i = 0; i < 12; ++i) data.jacobi[i] = Scalar(1) / std::sqrt(diag[i] > diag_min ? diag[i] : diag_min);
-  const Mat12 A = data.jacobi.asDiagonal() * data.Minv * data.jacobi.asDiagonal();
+  Mat12 A;
+  for (int c = 0; c < 12; ++c)
+    for (int r = 0; r < 12; ++r) A(r, c) = data.jacobi[r] * data.Minv(r, c) * data.jacobi[c];
   const Scalar floor = params.lambda_floor > Scalar(0) ? params.lambda_floor : Scalar(0);
   bool use_eigen = true;
   data.llt_A.compute(A);
