@@ -18,3 +18,8 @@ if(TARGET coop_hal_mujoco)
   target_compile_definitions(fri-robot-sim PRIVATE COOP_FRI_SIM_MUJOCO)
 endif()
 install(TARGETS fri-robot-sim RUNTIME DESTINATION bin)
+
+# fri-latency: loopback round-trip latency distribution at 1 kHz (docs/fri.md, "Benchmarks")
+add_executable(fri-latency latency.cpp)
+target_link_libraries(fri-latency PRIVATE coop_fri_krc)
+target_compile_options(fri-latency PRIVATE -Wall -Wextra -Werror)

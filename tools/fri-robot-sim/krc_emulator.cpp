@@ -94,6 +94,7 @@ void KrcEmulator::on_command(std::size_t a, const std::uint8_t* data, std::size_
   arm.pending_valid = true;
   arm.pending_latency_s = now_s - arm.sent_time_s;
   if (arm.pending_latency_s > arm.stats.max_latency_s) arm.stats.max_latency_s = arm.pending_latency_s;
+  if (latency_sink_ != nullptr) latency_sink_(latency_user_, a, arm.pending_latency_s);
   arm.request = (c.krl.bool_data & kKrlBoolStartRequest) != 0;
 }
 

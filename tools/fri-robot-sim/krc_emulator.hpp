@@ -103,6 +103,12 @@ class KrcEmulator {
     hook_user_ = user;
   }
   void set_faults(const KrcFaults& faults) noexcept { config_.faults = faults; }
+  /// Called with every on-time answer's round trip (measurement sent -> command arrived) [s].
+  using LatencySink = void (*)(void* user, std::size_t arm, double latency_s);
+  void set_latency_sink(LatencySink sink, void* user) noexcept {
+    latency_sink_ = sink;
+    latency_user_ = user;
+  }
 
   /// One KRC cycle at time now_s [s]: close the previous cycle (answer on time?), quality, state machine,
   /// step the plant, build and queue the new measurements (through the fault injection).
@@ -175,6 +181,8 @@ class KrcEmulator {
   Vec14 tau_motor_ = Vec14::Zero();
   Vec14 add_applied_ = Vec14::Zero();
   std::uint64_t rng_ = 1;
+  LatencySink latency_sink_ = nullptr;
+  void* latency_user_ = nullptr;
   StepHook hook_ = nullptr;
   void* hook_user_ = nullptr;
   bool configured_ = false;
