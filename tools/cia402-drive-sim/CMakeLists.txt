@@ -14,3 +14,17 @@ if(TARGET coop_hal_can_posix AND TARGET coop_hal_ethercat_posix)
   target_link_libraries(coop_cia402_drive_sim PUBLIC coop::hal coop::hal_can_posix coop::hal_ethercat_posix)
   target_compile_options(coop_cia402_drive_sim PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
 endif()
+if(TARGET coop_cia402_drive_sim AND TARGET coop_platform_posix)
+  add_executable(coop-cia402-drive-sim main.cpp)
+  target_link_libraries(coop-cia402-drive-sim PRIVATE coop_cia402_drive_sim coop::platform_posix)
+  target_compile_options(coop-cia402-drive-sim PRIVATE -Wall -Wextra -Werror)
+endif()
+
+# tools/benchmarks/bench_fieldbus.cpp needs the fieldbus HAL and the simulated drives in coop_bench, which is
+# defined after this folder (tools/ is globbed in order): link them once the project is configured.
+function(coop_fieldbus_link_bench)
+  if(TARGET coop_bench AND TARGET coop_cia402_drive_sim)
+    target_link_libraries(coop_bench PRIVATE coop_cia402_drive_sim)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL coop_fieldbus_link_bench)

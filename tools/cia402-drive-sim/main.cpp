@@ -1,0 +1,226 @@
+// coop-cia402-drive-sim: 14 simulated CiA 402 drives on the model plant, served over a carrier, or the
+// bus-load budget table, or a loopback latency measurement (master and drives in one process).
+//
+//   coop-cia402-drive-sim --bus-budget
+//   coop-cia402-drive-sim --serve ethercat-udp [--port 34980] [--peer 34981] [--seconds N]
+//   coop-cia402-drive-sim --serve can-vcan [--fd] (vcan0 = arm 1, vcan1 = arm 2) [--seconds N]
+//   coop-cia402-drive-sim --latency can-fd|can-classic|ethercat-udp [--seconds 60]
+//   fault injection for --serve: --fault-drive I --fault-cycle C, --lost FROM COUNT, --wrong-wkc FROM COUNT,
+//   --late FROM COUNT
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <thread>
+#include <vector>
+
+#include "coop/hal/can/socket_carriers.hpp"
+#include "coop/hal/cia402/posix_clock.hpp"
+#include "coop/hal/ethercat/socket_carriers.hpp"
+#include "coop/hal/sim/model_plant.hpp"
+#include "coop/platform/posix/periodic_clock.hpp"
+#include "coop/tools/cia402_drive_sim.hpp"
+
+using namespace coop;
+using namespace coop::hal;
+
+namespace {
+
+int bus_budget() {
+  std::printf("bus time of one 1 kHz cycle per bus (SYNC + per drive RPDO and TPDO(s)), worst-case stuffing\n");
+  std::printf("%-34s %7s %12s %8s  %s\n", "configuration", "drives", "cycle [us]", "load", "fits 1 kHz");
+  struct Row { const char* name; bool fd; double nominal, data; };
+  const Row rows[] = {{"classic CAN 1 Mbit/s", false, 1e6, 1e6},
+                      {"CAN FD 500 kbit/s / 2 Mbit/s", true, 500e3, 2e6},
+                      {"CAN FD 1 Mbit/s / 2 Mbit/s", true, 1e6, 2e6},
+                      {"CAN FD 1 Mbit/s / 4 Mbit/s", true, 1e6, 4e6},
+                      {"CAN FD 1 Mbit/s / 5 Mbit/s", true, 1e6, 5e6},
+                      {"CAN FD 1 Mbit/s / 8 Mbit/s", true, 1e6, 8e6}};
+  for (const Row& r : rows) {
+    for (std::size_t n : {1u, 2u, 3u, 7u}) {
+      const double t = can::cycle_bus_time_s(r.fd, n, r.nominal, r.data);
+      std::printf("%-34s %7zu %12.1f %7.0f%%  %s\n", r.name, n, t * 1e6, t * 1e5, t <= 1e-3 ? "yes" : "no");
+    }
+  }
+  return 0;
+}
+
+struct Percentiles {
+  double median_us, p99_us, max_us;
+  std::size_t n;
+};
+
+Percentiles percentiles(std::vector<double>& v) {
+  std::sort(v.begin(), v.end());
+  if (v.empty()) return {0, 0, 0, 0};
+  return {v[v.size() / 2], v[std::min(v.size() - 1, std::size_t(double(v.size()) * 0.99))], v.back(), v.size()};
+}
+
+int latency(const char* transport, double seconds) {
+  static sim::ModelPlant plant;
+  (void)plant.configure(sim::default_scene());
+  const BimanualModel m = make_default_bimanual_model();
+  Vec14 q;
+  q << m.q_home[0], m.q_home[1];
+  (void)plant.reset(q);
+  cia402::Cia402PortConfig pc = cia402::lwr4_config();
+  // Measure, don't supervise: cycles whose inputs miss the deadline are counted, not turned into a safe state.
+  pc.max_missed_inputs = 1u << 30;
+  pc.max_missed_commands = 1u << 30;
+  tools::FaultPlan faults;
+  tools::SimDrives drives(plant, pc.scaling, faults);
+  cia402::PosixMonotonicClock clock;
+  const bool is_can = std::strncmp(transport, "can", 3) == 0;
+  const bool fd = std::strcmp(transport, "can-fd") == 0;
+  int fds[4] = {-1, -1, -1, -1};
+  can::DatagramCanCarrier *mb[2] = {}, *db[2] = {};
+  ethercat::DatagramEthercatCarrier *me = nullptr, *de = nullptr;
+  cia402::ProcessDataLink* link = nullptr;
+  can::CanopenLink* can_link = nullptr;
+  ethercat::EthercatLink* ecat_link = nullptr;
+  tools::CanDriveSim* can_sim = nullptr;
+  tools::EthercatDriveSim* ecat_sim = nullptr;
+  if (is_can) {
+    for (int b = 0; b < 2; ++b) {
+      if (!ok(can::make_socketpair(fds[2 * b], fds[2 * b + 1]))) return 1;
+      mb[b] = new can::DatagramCanCarrier(fds[2 * b]);
+      db[b] = new can::DatagramCanCarrier(fds[2 * b + 1]);
+    }
+    can::CanopenLinkConfig lc;
+    lc.fd = fd;
+    lc.clock = &clock;
+    lc.receive_timeout_ns = 900'000;
+    can::CanCarrier* mbc[2] = {mb[0], mb[1]};
+    can::CanCarrier* dbc[2] = {db[0], db[1]};
+    can_link = new can::CanopenLink(mbc, lc);
+    tools::CanSimConfig sc;
+    sc.fd = fd;
+    can_sim = new tools::CanDriveSim(drives, dbc, sc);
+    can_sim->power_on();
+    link = can_link;
+  } else if (std::strcmp(transport, "ethercat-udp") == 0) {
+    if (!ok(ethercat::open_udp(ethercat::kUdpPort, 34981, fds[1])) || !ok(ethercat::open_udp(34981, ethercat::kUdpPort, fds[0])))
+      return 1;
+    me = new ethercat::DatagramEthercatCarrier(fds[0]);
+    de = new ethercat::DatagramEthercatCarrier(fds[1]);
+    ethercat::EthercatLinkConfig lc;
+    lc.clock = &clock;
+    lc.max_bad_cycles = 1u << 30;
+    ecat_link = new ethercat::EthercatLink(*me, lc);
+    ecat_sim = new tools::EthercatDriveSim(drives, *de);
+    drives.power_on();
+    link = ecat_link;
+  } else {
+    std::fprintf(stderr, "unknown transport %s\n", transport);
+    return 2;
+  }
+  std::atomic<bool> stop{false};
+  std::thread server([&] {
+    for (long k = 0; k < 100'000'000 && !stop; ++k) {
+      const Status s = can_sim ? can_sim->poll(2'000'000) : ecat_sim->poll(2'000'000);
+      if (s == Status::kWrongState) break;
+    }
+  });
+  (void)posix::enter_real_time({});
+  posix::PeriodicClock pacer;
+  (void)pacer.start(1'000'000);
+  cia402::Cia402RobotPort port(*link, pc);
+  if (!ok(port.start())) return 1;
+  std::vector<double> rtt;
+  const std::size_t cycles = std::size_t(seconds * 1000.0);
+  rtt.reserve(cycles);
+  RobotState s;
+  std::size_t bad = 0;
+  for (std::size_t k = 0; k < cycles; ++k) {
+    pacer.wait_next_cycle();
+    const std::int64_t t0 = clock.now_ns();
+    (void)port.read(s);  // SYNC / frame out, all inputs back
+    const std::int64_t t1 = clock.now_ns();
+    if (port.phase() == cia402::PortPhase::kOperational) rtt.push_back(double(t1 - t0) * 1e-3);
+    if (!s.commanding()) ++bad;
+    RobotCommand c;  // zero torque beyond gravity: the plant moves, the exchange is what is measured
+    (void)port.write(c);
+  }
+  stop = true;
+  server.join();
+  const Percentiles p = percentiles(rtt);
+  std::printf("latency %s: %zu cycles at 1 kHz, round trip (read: request out, all inputs back) median %.1f us, "
+              "p99 %.1f us, max %.1f us; cycles without all inputs in time %zu; late pacer cycles %llu; phase %s (%s)\n",
+              transport, p.n, p.median_us, p.p99_us, p.max_us, bad, (unsigned long long)pacer.stats().late_cycles,
+              cia402::to_string(port.phase()), cia402::to_string(port.safe_reason()));
+  return 0;
+}
+
+int serve(int argc, char** argv, const char* what) {
+  tools::FaultPlan faults;
+  double seconds = 0;
+  std::uint16_t port = ethercat::kUdpPort, peer = 34981;
+  bool fd = false;
+  for (int i = 2; i < argc; ++i) {
+    const char* a = argv[i];
+    auto next = [&](int k) { return i + k < argc ? std::atoll(argv[i + k]) : 0; };
+    if (!std::strcmp(a, "--seconds")) { seconds = double(next(1)); ++i; }
+    else if (!std::strcmp(a, "--port")) { port = std::uint16_t(next(1)); ++i; }
+    else if (!std::strcmp(a, "--peer")) { peer = std::uint16_t(next(1)); ++i; }
+    else if (!std::strcmp(a, "--fd")) fd = true;
+    else if (!std::strcmp(a, "--fault-drive")) { faults.drive_fault_drive = std::size_t(next(1)); ++i; }
+    else if (!std::strcmp(a, "--fault-cycle")) { faults.drive_fault_cycle = next(1); ++i; }
+    else if (!std::strcmp(a, "--lost")) { faults.lost_from = next(1); faults.lost_count = std::uint32_t(next(2)); i += 2; }
+    else if (!std::strcmp(a, "--wrong-wkc")) { faults.wrong_wkc_from = next(1); faults.wrong_wkc_count = std::uint32_t(next(2)); i += 2; }
+    else if (!std::strcmp(a, "--late")) { faults.late_from = next(1); faults.late_count = std::uint32_t(next(2)); i += 2; }
+  }
+  static sim::ModelPlant plant;
+  (void)plant.configure(sim::default_scene());
+  const BimanualModel m = make_default_bimanual_model();
+  Vec14 q;
+  q << m.q_home[0], m.q_home[1];
+  (void)plant.reset(q);
+  const cia402::Cia402PortConfig pc = cia402::lwr4_config();
+  tools::SimDrives drives(plant, pc.scaling, faults);
+  const std::int64_t end = seconds > 0 ? tools::monotonic_ns() + std::int64_t(seconds * 1e9) : INT64_MAX;
+  if (!std::strcmp(what, "ethercat-udp")) {
+    int f = -1;
+    if (!ok(ethercat::open_udp(port, peer, f))) { std::fprintf(stderr, "cannot bind 127.0.0.1:%u\n", port); return 1; }
+    ethercat::DatagramEthercatCarrier carrier(f);
+    tools::EthercatDriveSim sim(drives, carrier);
+    drives.power_on();
+    std::printf("serving 14 drives, EtherCAT-style over UDP 127.0.0.1:%u -> :%u\n", port, peer);
+    while (tools::monotonic_ns() < end)
+      if (sim.poll(10'000'000) == Status::kWrongState) return 1;
+    return 0;
+  }
+  if (!std::strcmp(what, "can-vcan")) {
+    can::SocketCanCarrier b0, b1;
+    if (b0.open("vcan0", fd) != Status::kOk || b1.open("vcan1", fd) != Status::kOk) {
+      std::fprintf(stderr, "vcan0/vcan1 not available (modprobe vcan; ip link add vcan0 type vcan ...)\n");
+      return 1;
+    }
+    can::CanCarrier* buses[2] = {&b0, &b1};
+    tools::CanSimConfig sc;
+    sc.fd = fd;
+    tools::CanDriveSim sim(drives, buses, sc);
+    sim.power_on();
+    while (tools::monotonic_ns() < end)
+      if (sim.poll(10'000'000) == Status::kWrongState) return 1;
+    return 0;
+  }
+  std::fprintf(stderr, "unknown --serve %s\n", what);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && !std::strcmp(argv[1], "--bus-budget")) return bus_budget();
+  if (argc >= 3 && !std::strcmp(argv[1], "--latency")) {
+    double seconds = 60;
+    if (argc >= 5 && !std::strcmp(argv[3], "--seconds")) seconds = std::atof(argv[4]);
+    return latency(argv[2], seconds);
+  }
+  if (argc >= 3 && !std::strcmp(argv[1], "--serve")) return serve(argc, argv, argv[2]);
+  std::fprintf(stderr,
+               "usage: coop-cia402-drive-sim --bus-budget | --latency can-fd|can-classic|ethercat-udp [--seconds S]\n"
+               "       | --serve ethercat-udp|can-vcan [options]\n");
+  return 2;
+}
