@@ -17,11 +17,14 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Sanitizers apply to everything of a host build (core, tests, tools), so a finding fails its test.
+# UBSan's vptr check is off: it needs the typeinfo of every polymorphic class, and the core is built
+# without RTTI (a test calling a core class with virtual functions would not link).
 if(COOP_SANITIZERS)
   if(COOP_BOARD)
     message(FATAL_ERROR "COOP_SANITIZERS is for host builds only")
   endif()
-  add_compile_options(-fsanitize=${COOP_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=${COOP_SANITIZERS} -fno-sanitize=vptr -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${COOP_SANITIZERS})
 endif()
 
