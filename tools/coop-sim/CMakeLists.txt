@@ -1,0 +1,22 @@
+# coop-sim: the paper's experiment in simulation (docs/experiment.md).
+#  coop_experiment  the scenario runner (library: the program and tests/experiment use it)
+#  coop-sim         the program
+find_package(nlohmann_json 3 QUIET)
+if(NOT nlohmann_json_FOUND)
+  message(STATUS "coop: nlohmann-json3-dev not found: no coop-sim")
+  return()
+endif()
+
+add_library(coop_experiment STATIC experiment.cpp)
+target_include_directories(coop_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coop_experiment PUBLIC coop::core coop::hal coop::platform_posix nlohmann_json::nlohmann_json)
+if(TARGET coop_hal_mujoco)
+  target_link_libraries(coop_experiment PUBLIC coop::hal_mujoco)
+  target_compile_definitions(coop_experiment PUBLIC COOP_SIM_HAVE_MUJOCO)
+endif()
+target_compile_options(coop_experiment PRIVATE -Wall -Wextra -Wshadow -Werror)
+
+add_executable(coop-sim main.cpp)
+target_link_libraries(coop-sim PRIVATE coop_experiment)
+target_compile_options(coop-sim PRIVATE -Wall -Wextra -Werror)
+install(TARGETS coop-sim RUNTIME DESTINATION bin)

@@ -1,0 +1,685 @@
+// The paper's section V in simulation (experiment.hpp, docs/experiment.md).
+#include "experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "coop/controller/controller.hpp"
+#include "coop/hal/sim/coworker.hpp"
+#include "coop/hal/sim/model_plant.hpp"
+#include "coop/hal/sim/scene.hpp"
+#include "coop/hal/sim/sim_robot_port.hpp"
+#include "coop/math/quaternion.hpp"
+#include "coop/platform/posix/periodic_clock.hpp"
+#ifdef COOP_SIM_HAVE_MUJOCO
+#include "coop/hal/sim/mujoco_plant.hpp"
+#endif
+
+namespace coop::experiment {
+namespace fs = std::filesystem;
+using hal::sim::CoWorker;
+using hal::sim::CoWorkerConfig;
+using hal::sim::CoWorkerOutput;
+using hal::sim::Plant;
+using hal::sim::PlateForce;
+using hal::sim::SceneParams;
+using hal::sim::SegmentKind;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDt = config::kControlPeriod_s;
+
+// --- scenario (JSON) ----------------------------------------------------------------------------------
+
+template <typename T>
+bool take(const nlohmann::json& j, const char* key, T& out, std::string& error) {
+  if (!j.contains(key)) return true;
+  try {
+    out = j.at(key).get<T>();
+  } catch (const std::exception& e) {
+    error = std::string("scenario key '") + key + "': " + e.what();
+    return false;
+  }
+  return true;
+}
+
+const char* const kScenarioKeys[] = {
+    "plant", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check",
+    "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "K_rp", "K_ap_initial", "v0",
+    "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "k_ao", "eps",
+    "gamma1", "gamma2", "gamma3", "lambda", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
+    "coworker_max_force_N", "coworker_grip"};
+
+}  // namespace
+
+bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string& error) {
+  if (!j.is_object()) {
+    error = "the scenario must be a JSON object";
+    return false;
+  }
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (std::find_if(std::begin(kScenarioKeys), std::end(kScenarioKeys),
+                     [&](const char* k) { return it.key() == k; }) == std::end(kScenarioKeys)) {
+      error = "unknown scenario key '" + it.key() + "'";
+      return false;
+    }
+  }
+  Scenario s = scenario;
+  const bool ok_all =
+      take(j, "plant", s.plant, error) && take(j, "seed", s.seed, error) && take(j, "repetitions", s.repetitions, error) &&
+      take(j, "max_relearn_repetitions", s.max_relearn_repetitions, error) &&
+      take(j, "displacement_y_m", s.displacement_y_m, error) && take(j, "sloppy", s.sloppy, error) &&
+      take(j, "sloppy_check", s.sloppy_check, error) && take(j, "realtime", s.realtime, error) &&
+      take(j, "output_dir", s.output_dir, error) && take(j, "write_files", s.write_files, error) &&
+      take(j, "csv_decimation", s.csv_decimation, error) && take(j, "zeta", s.zeta, error) &&
+      take(j, "K_rp", s.K_rp, error) && take(j, "K_ap_initial", s.K_ap_initial, error) && take(j, "v0", s.v0, error) &&
+      take(j, "preferred_duration_s", s.preferred_duration_s, error) &&
+      take(j, "demo_slowness", s.demo_slowness, error) && take(j, "dwell_s", s.dwell_s, error) &&
+      take(j, "max_repetition_s", s.max_repetition_s, error) && take(j, "stiffness_mode", s.stiffness_mode, error) &&
+      take(j, "k_ao", s.k_ao, error) && take(j, "eps", s.eps, error) && take(j, "gamma1", s.gamma1, error) &&
+      take(j, "gamma2", s.gamma2, error) && take(j, "gamma3", s.gamma3, error) && take(j, "lambda", s.lambda, error) &&
+      take(j, "friction_scale", s.friction_scale, error) &&
+      take(j, "coworker_stiffness_Npm", s.coworker_stiffness_Npm, error) &&
+      take(j, "coworker_damping_Nspm", s.coworker_damping_Nspm, error) &&
+      take(j, "coworker_max_force_N", s.coworker_max_force_N, error) &&
+      take(j, "coworker_grip", s.coworker_grip, error);
+  if (!ok_all) return false;
+  if (s.plant != "mujoco" && s.plant != "model") {
+    error = "plant must be \"mujoco\" or \"model\"";
+    return false;
+  }
+  if (s.stiffness_mode != "acceleration" && s.stiffness_mode != "force") {
+    error = "stiffness_mode must be \"acceleration\" or \"force\"";
+    return false;
+  }
+  if (s.coworker_grip != "centre" && s.coworker_grip != "edge") {
+    error = "coworker_grip must be \"centre\" or \"edge\"";
+    return false;
+  }
+  if (!(s.k_ao > 0) || !(s.eps > 0) || !(s.gamma1 > 0) || !(s.gamma2 > 0) || !(s.gamma3 > 0) || !(s.lambda > 0) ||
+      !(s.friction_scale >= 0) || !(s.coworker_stiffness_Npm > 0) || !(s.coworker_damping_Nspm >= 0) ||
+      !(s.coworker_max_force_N > 0)) {
+    error = "scenario value out of range (gains, gammas, friction, co-worker)";
+    return false;
+  }
+  if (s.repetitions < 1 || s.repetitions > 100 || s.max_relearn_repetitions < 0 || s.max_relearn_repetitions > 100) {
+    error = "repetitions must be 1..100 and max_relearn_repetitions 0..100";
+    return false;
+  }
+  if (!(s.zeta >= 0 && s.zeta <= 1) || !(s.K_rp > 0) || !(s.K_ap_initial > 0) || !(s.v0 > 0) ||
+      !(s.preferred_duration_s > 0) || !(s.demo_slowness >= 1.5) || !(s.dwell_s >= 0) || !(s.max_repetition_s > 0) ||
+      !std::isfinite(s.displacement_y_m) || s.csv_decimation < 1) {
+    error = "scenario value out of range (zeta in [0,1], gains, v0, durations > 0, demo_slowness >= 1.5)";
+    return false;
+  }
+  scenario = s;
+  return true;
+}
+
+nlohmann::json scenario_to_json(const Scenario& s) {
+  return nlohmann::json{{"plant", s.plant},
+                        {"seed", s.seed},
+                        {"repetitions", s.repetitions},
+                        {"max_relearn_repetitions", s.max_relearn_repetitions},
+                        {"displacement_y_m", s.displacement_y_m},
+                        {"sloppy", s.sloppy},
+                        {"sloppy_check", s.sloppy_check},
+                        {"realtime", s.realtime},
+                        {"output_dir", s.output_dir},
+                        {"write_files", s.write_files},
+                        {"csv_decimation", s.csv_decimation},
+                        {"zeta", s.zeta},
+                        {"K_rp", s.K_rp},
+                        {"K_ap_initial", s.K_ap_initial},
+                        {"v0", s.v0},
+                        {"preferred_duration_s", s.preferred_duration_s},
+                        {"demo_slowness", s.demo_slowness},
+                        {"dwell_s", s.dwell_s},
+                        {"max_repetition_s", s.max_repetition_s},
+                        {"stiffness_mode", s.stiffness_mode},
+                        {"k_ao", s.k_ao},
+                        {"eps", s.eps},
+                        {"gamma1", s.gamma1},
+                        {"gamma2", s.gamma2},
+                        {"gamma3", s.gamma3},
+                        {"lambda", s.lambda},
+                        {"friction_scale", s.friction_scale},
+                        {"coworker_stiffness_Npm", s.coworker_stiffness_Npm},
+                        {"coworker_damping_Nspm", s.coworker_damping_Nspm},
+                        {"coworker_max_force_N", s.coworker_max_force_N},
+                        {"coworker_grip", s.coworker_grip}};
+}
+
+nlohmann::json summary_json(const ExperimentResult& r) {
+  nlohmann::json reps = nlohmann::json::array();
+  for (const RepetitionResult& x : r.repetitions) {
+    reps.push_back({{"index", x.index},
+                    {"after_displacement", x.after_displacement},
+                    {"duration_s", x.duration_s},
+                    {"final_error_m", x.final_error_m},
+                    {"learned_goal_error_m", x.learned_goal_error_m},
+                    {"human_effort_Ns", x.human_effort_Ns},
+                    {"human_peak_force_N", x.human_peak_force_N},
+                    {"stiffness_orthogonal_precise_Npm", x.stiffness_orthogonal_precise_Npm},
+                    {"stiffness_orthogonal_free_Npm", x.stiffness_orthogonal_free_Npm},
+                    {"stiffness_orthogonal_min_final_approach_Npm", x.stiffness_orthogonal_min_final_approach_Npm},
+                    {"stiffness_tangent_Npm", x.stiffness_tangent_Npm},
+                    {"max_relative_position_error_m", x.max_relative_position_error_m},
+                    {"max_relative_orientation_error_deg", x.max_relative_orientation_error_deg}});
+  }
+  nlohmann::json j;
+  j["repetitions"] = reps;
+  j["initial_stiffness_Npm"] = r.initial_stiffness_Npm;
+  j["demonstration_duration_s"] = r.demonstration_duration_s;
+  j["preferred_duration_s"] = r.preferred_duration_s;
+  j["relearn_repetitions"] = r.relearn_repetitions ? nlohmann::json(*r.relearn_repetitions) : nlohmann::json(nullptr);
+  j["sloppy_final_error_m"] = {
+      {"learned", r.sloppy_final_error_learned_m ? nlohmann::json(*r.sloppy_final_error_learned_m) : nlohmann::json(nullptr)},
+      {"unlearned",
+       r.sloppy_final_error_unlearned_m ? nlohmann::json(*r.sloppy_final_error_unlearned_m) : nlohmann::json(nullptr)}};
+  return j;
+}
+
+std::string table_header() {
+  return "  rep  disp  duration   final err  goal err   effort    peak F   K_precise  K_free  K_min_appr  K_tangent  "
+         "rel err   rel rot\n"
+         "                  [s]        [mm]      [mm]     [Ns]       [N]      [N/m]   [N/m]       [N/m]      [N/m]  "
+         "   [mm]     [deg]";
+}
+
+std::string table_row(const RepetitionResult& r) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "  %3d  %4s  %8.2f  %10.1f  %8.1f  %7.1f  %8.1f  %9.0f  %6.0f  %10.0f  %9.1f  %7.3f  %8.3f",
+                r.index, r.after_displacement ? "yes" : "no", r.duration_s, 1e3 * r.final_error_m,
+                1e3 * r.learned_goal_error_m, r.human_effort_Ns, r.human_peak_force_N,
+                r.stiffness_orthogonal_precise_Npm, r.stiffness_orthogonal_free_Npm,
+                r.stiffness_orthogonal_min_final_approach_Npm, r.stiffness_tangent_Npm,
+                1e3 * r.max_relative_position_error_m, r.max_relative_orientation_error_deg);
+  return buf;
+}
+
+// --- the run ------------------------------------------------------------------------------------------
+
+namespace {
+
+struct Rig {
+  SceneParams scene;
+  Vec3 rod_base = Vec3::Zero();  // where the rod stands now (metrics)
+#ifdef COOP_SIM_HAVE_MUJOCO
+  std::unique_ptr<hal::sim::MujocoPlant> mujoco;
+#endif
+  std::unique_ptr<hal::sim::ModelPlant> model_plant;
+  Plant* plant = nullptr;
+  std::unique_ptr<hal::sim::SimRobotPort> port;
+  posix::PeriodicClock clock;
+  std::unique_ptr<Controller> ctrl;
+  ControllerOutput out;
+  hal::RobotState rs;
+  hal::RobotCommand cmd;
+  CoWorkerOutput cw_out;
+  double t = 0;  // simulated time [s]
+  std::string error;
+};
+
+Vec3 hole_position(const Rig& r) {
+  const auto& ps = r.plant->state();
+  return ps.plate_b.R * r.scene.plate.hole_center_plate + ps.plate_b.p;
+}
+
+double horizontal_distance_to_rod(const Vec3& p, const Vec3& rod_base) {
+  return std::hypot(p.x() - rod_base.x(), p.y() - rod_base.y());
+}
+
+/// The skill's goal as a hole position: the absolute frame is the plate centre with the TCPs' orientation.
+Vec3 skill_goal_hole(const Rig& r, const Skill& skill) {
+  const Mat3 R_a = to_rotation_matrix(skill.absolute.g_o);
+  const Mat3 R_plate = R_a * r.scene.model.object_in_tcp[0].R;
+  return skill.absolute.g_p + R_plate * r.scene.plate.hole_center_plate;
+}
+
+/// One control period: the person's force (from `cw` when given), the controller, the plant.
+bool tick(Rig& r, CoWorker* cw) {
+  if (!ok(r.port->read(r.rs))) {
+    r.error = "robot port read failed";
+    return false;
+  }
+  PlateForce force;
+  if (cw != nullptr) {
+    const auto& ps = r.plant->state();
+    const Status s = cw->step(kDt, ps.plate_b, ps.plate_v_b, ps.plate_omega_b, r.cw_out);
+    if (!ok(s)) {
+      r.error = std::string("co-worker step: ") + to_string(s);
+      return false;
+    }
+    force.force_b = r.cw_out.force_b;
+    force.point_plate = r.cw_out.point_plate;
+  } else {
+    r.cw_out = CoWorkerOutput{};
+  }
+  (void)r.plant->set_plate_force(force);
+  ControllerInput in;
+  in.q << r.rs.arm[0].q, r.rs.arm[1].q;
+  in.qd << r.rs.arm[0].qd, r.rs.arm[1].qd;
+  (void)r.ctrl->tick(in, r.out);
+  if (r.out.state == ControllerState::kFaulted) {
+    r.error = std::string("controller faulted: ") + to_string(r.ctrl->last_error());
+    return false;
+  }
+  r.cmd.tau = r.out.tau;
+  const Status w = r.port->write(r.cmd);
+  if (!(ok(w) || w == Status::kSaturated)) {
+    r.error = std::string("robot port write: ") + to_string(w);
+    return false;
+  }
+  r.t += kDt;
+  return true;
+}
+
+/// Per-repetition CSV and the running metrics.
+class Recorder {
+ public:
+  Recorder(const Rig& rig, const Scenario& sc, const std::string& path) : rig_(rig), decimation_(sc.csv_decimation) {
+    if (!path.empty()) {
+      file_.open(path);
+      file_ << "t_s,state,phase_x,s_nominal,nu,pd_x,pd_y,pd_z,pm_x,pm_y,pm_z,v_a,k_n,k_b,k_t,F_x,F_y,F_z,F_abs,"
+               "e_rp_m,e_rq_deg,hole_x,hole_y,hole_z,intended_x,intended_y,intended_z,segment,kind\n";
+    }
+  }
+  bool good() const { return !file_.is_open() || file_.good(); }
+
+  void record(bool human_active) {
+    const ControllerOutput& o = rig_.out;
+    const double e_rp = o.task.e_rp.norm();
+    const double e_rq_deg = o.task.e_rq.norm() * 180.0 / kPi;
+    max_e_rp_ = std::max(max_e_rp_, e_rp);
+    max_e_rq_deg_ = std::max(max_e_rq_deg_, e_rq_deg);
+    const double F = human_active ? rig_.cw_out.force_b.norm() : 0.0;
+    const bool moving = o.state == ControllerState::kCooperating || o.state == ControllerState::kAdapting;
+    if (moving) {
+      effort_ += F * kDt;
+      peak_ = std::max(peak_, F);
+    }
+    if (o.state == ControllerState::kCooperating && human_active) {
+      const double k_across = 0.5 * (o.k_path(0) + o.k_path(1));
+      tangent_sum_ += o.k_path(2);
+      ++tangent_n_;
+      if (rig_.cw_out.kind == SegmentKind::kPrecision) {
+        precise_sum_ += k_across;
+        ++precise_n_;
+      } else {
+        free_sum_ += k_across;
+        ++free_n_;
+      }
+      // the final approach: where the person's intention is in the near-goal segment
+      if (cw_->config().segments[cw_->segment_at(rig_.cw_out.s_intended_m)].near_goal) {
+        min_approach_ = std::min(min_approach_, std::min(o.k_path(0), o.k_path(1)));
+      }
+    }
+    if (file_.is_open() && (count_++ % decimation_) == 0) {
+      const Vec3 h = hole_position(rig_);
+      const double x = std::max(o.x, 1e-12);
+      char buf[640];
+      std::snprintf(buf, sizeof buf,
+                    "%.3f,%s,%.6f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%.3f,%.3f,%.3f,%.3f,"
+                    "%.3e,%.3e,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%s\n",
+                    rig_.t, to_string(o.state), o.x, std::log(1.0 / x) / config::kAlphaX, o.nu,
+                    o.reference.absolute.p.x(), o.reference.absolute.p.y(), o.reference.absolute.p.z(), o.task.p_a.x(),
+                    o.task.p_a.y(), o.task.p_a.z(), o.v_a, o.k_path(0), o.k_path(1), o.k_path(2),
+                    human_active ? rig_.cw_out.force_b.x() : 0.0, human_active ? rig_.cw_out.force_b.y() : 0.0,
+                    human_active ? rig_.cw_out.force_b.z() : 0.0, F, e_rp, e_rq_deg, h.x(), h.y(), h.z(), rig_.cw_out.p_intended_b.x(),
+                    rig_.cw_out.p_intended_b.y(), rig_.cw_out.p_intended_b.z(),
+                    human_active ? int(rig_.cw_out.segment) : -1,
+                    human_active ? (rig_.cw_out.kind == SegmentKind::kPrecision ? "precision" : "free") : "none");
+      file_ << buf;
+    }
+  }
+  void set_coworker(const CoWorker* cw) { cw_ = cw; }
+
+  void fill(RepetitionResult& r) const {
+    r.human_effort_Ns = effort_;
+    r.human_peak_force_N = peak_;
+    r.stiffness_orthogonal_precise_Npm = precise_n_ ? precise_sum_ / double(precise_n_) : 0.0;
+    r.stiffness_orthogonal_free_Npm = free_n_ ? free_sum_ / double(free_n_) : 0.0;
+    r.stiffness_orthogonal_min_final_approach_Npm = std::isfinite(min_approach_) ? min_approach_ : 0.0;
+    r.stiffness_tangent_Npm = tangent_n_ ? tangent_sum_ / double(tangent_n_) : 0.0;
+    r.max_relative_position_error_m = max_e_rp_;
+    r.max_relative_orientation_error_deg = max_e_rq_deg_;
+  }
+
+ private:
+  const Rig& rig_;
+  const CoWorker* cw_ = nullptr;
+  int decimation_ = 10;
+  std::ofstream file_;
+  std::uint64_t count_ = 0;
+  double effort_ = 0, peak_ = 0;
+  double precise_sum_ = 0, free_sum_ = 0, tangent_sum_ = 0;
+  std::uint64_t precise_n_ = 0, free_n_ = 0, tangent_n_ = 0;
+  double min_approach_ = INFINITY;
+  double max_e_rp_ = 0, max_e_rq_deg_ = 0;
+};
+
+ControllerParams controller_params(const Scenario& sc) {
+  ControllerParams p;
+  p.zeta = sc.zeta;
+  p.gains.K_rp = Vec3::Constant(sc.K_rp);
+  p.gains.D_rp = Vec3::Constant(2.0 * std::sqrt(sc.K_rp));
+  p.stiffness.v0 = sc.v0;
+  p.stiffness.k_ao = sc.k_ao;
+  p.stiffness.eps = sc.eps;
+  p.stiffness.gamma1 = sc.gamma1;
+  p.stiffness.gamma2 = sc.gamma2;
+  p.stiffness.gamma3 = sc.gamma3;
+  p.speed.lambda = sc.lambda;
+  p.control.mode = sc.stiffness_mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
+  // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
+  p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;
+  p.stiffness.k_az = sc.K_ap_initial;
+  return p;
+}
+
+CoWorkerConfig coworker_config(const Scenario& sc, const SceneParams& scene, const Vec3& hole_start) {
+  CoWorkerConfig cfg = hal::sim::default_coworker(scene, hole_start);
+  cfg.seed = sc.seed;
+  cfg.preferred_duration_s = sc.preferred_duration_s;
+  cfg.demo_slowness = sc.demo_slowness;
+  cfg.stiffness_Npm = sc.coworker_stiffness_Npm;
+  cfg.damping_Nspm = sc.coworker_damping_Nspm;
+  cfg.max_force_N = sc.coworker_max_force_N;
+  cfg.sloppy = sc.sloppy;
+  if (sc.coworker_grip == "centre") cfg.grip_point_plate = Vec3::Zero();
+  return cfg;
+}
+
+bool make_plant(Rig& r, const Scenario& sc) {
+  if (sc.plant == "mujoco") {
+#ifdef COOP_SIM_HAVE_MUJOCO
+    r.mujoco = std::make_unique<hal::sim::MujocoPlant>();
+    if (!ok(r.mujoco->create(r.scene))) {
+      r.error = "MuJoCo plant: " + r.mujoco->error();
+      return false;
+    }
+    r.plant = r.mujoco.get();
+    return true;
+#else
+    r.error = "this build has no MuJoCo plant (libmujoco-dev); use plant = model";
+    return false;
+#endif
+  }
+  r.model_plant = std::make_unique<hal::sim::ModelPlant>();
+  if (!ok(r.model_plant->configure(r.scene))) {
+    r.error = "model plant: configure failed";
+    return false;
+  }
+  r.plant = r.model_plant.get();
+  return true;
+}
+
+std::string rep_csv_path(const Scenario& sc, const std::string& name) {
+  return sc.write_files ? (fs::path(sc.output_dir) / name).string() : std::string();
+}
+
+/// Return to the skill's start (the robot carries the plate; the person only follows: no force).
+bool return_to_start(Rig& r, Recorder& rec) {
+  if (!ok(r.ctrl->start_return())) {
+    r.error = "start_return refused";
+    return false;
+  }
+  while (r.ctrl->state() == ControllerState::kReturning) {
+    if (!tick(r, nullptr)) return false;
+    rec.record(false);
+  }
+  for (int i = 0; i < 300; ++i) {  // settle at the start
+    if (!tick(r, nullptr)) return false;
+    rec.record(false);
+  }
+  return true;
+}
+
+/// One cooperative repetition (return, cooperate, adapt, dwell) with co-worker repetition `cw_index`.
+bool cooperative_repetition(Rig& r, const Scenario& sc, CoWorker& cw, std::uint32_t cw_index,
+                            const std::string& csv_path, RepetitionResult& res) {
+  Recorder rec(r, sc, csv_path);
+  rec.set_coworker(&cw);
+  if (!return_to_start(r, rec)) return false;
+  if (!ok(cw.start_repetition(cw_index, r.plant->state().plate_b.R))) {
+    r.error = "co-worker start_repetition refused";
+    return false;
+  }
+  if (!ok(r.ctrl->start_repetition())) {
+    r.error = "start_repetition refused";
+    return false;
+  }
+  const double t0 = r.t;
+  double t_coop_end = -1;
+  while (r.ctrl->state() != ControllerState::kReady) {
+    if (!tick(r, &cw)) return false;
+    rec.record(true);
+    if (t_coop_end < 0 && r.out.state != ControllerState::kCooperating) t_coop_end = r.t;
+    if (r.t - t0 > sc.max_repetition_s) {
+      r.error = "repetition did not finish within max_repetition_s";
+      return false;
+    }
+  }
+  if (t_coop_end < 0) t_coop_end = r.t;
+  const int dwell_ticks = int(std::lround(sc.dwell_s / kDt));
+  for (int i = 0; i < dwell_ticks; ++i) {
+    if (!tick(r, &cw)) return false;
+    rec.record(true);
+  }
+  cw.end_repetition();
+  res.duration_s = t_coop_end - t0;
+  res.final_error_m = horizontal_distance_to_rod(hole_position(r), r.rod_base);
+  res.learned_goal_error_m = horizontal_distance_to_rod(skill_goal_hole(r, r.ctrl->skill()), r.rod_base);
+  rec.fill(res);
+  if (!rec.good()) {
+    r.error = "writing " + csv_path + " failed";
+    return false;
+  }
+  return true;
+}
+
+bool demonstrate(Rig& r, const Scenario& sc, CoWorker& cw, double& duration_s) {
+  Recorder rec(r, sc, rep_csv_path(sc, "demonstration.csv"));
+  rec.set_coworker(&cw);
+  if (!ok(cw.start_demonstration(r.plant->state().plate_b.R)) || !ok(r.ctrl->start_demonstration())) {
+    r.error = "could not start the demonstration";
+    return false;
+  }
+  const double t0 = r.t;
+  double still_s = 0;
+  while (true) {
+    if (!tick(r, &cw)) return false;
+    rec.record(true);
+    const bool still = r.cw_out.finished && r.plant->state().plate_v_b.norm() < 0.005;
+    still_s = still ? still_s + kDt : 0.0;
+    if (still_s >= 0.2) break;
+    if (r.t - t0 > sc.max_repetition_s) {
+      r.error = "the demonstration did not end within max_repetition_s";
+      return false;
+    }
+  }
+  duration_s = r.t - t0;
+  if (!ok(r.ctrl->stop_demonstration())) {
+    r.error = "stop_demonstration refused";
+    return false;
+  }
+  while (r.ctrl->state() == ControllerState::kEncoding) {
+    if (!tick(r, &cw)) return false;
+    rec.record(true);
+  }
+  cw.end_repetition();
+  if (r.ctrl->state() != ControllerState::kReady) {
+    r.error = std::string("encoding the demonstration failed: ") + to_string(r.ctrl->last_error());
+    return false;
+  }
+  return true;
+}
+
+/// The sloppy co-worker (fresh person, no hesitation, rod at `rod_base`) once with `skill`.
+bool sloppy_run(Rig& r, const Scenario& sc, const Skill& skill, const Vec3& hole_start, const std::string& csv,
+                double& final_error) {
+  SceneParams scene = r.scene;
+  scene.rod.base_b = r.scene.rod.base_b;  // the original rod
+  CoWorkerConfig cfg = coworker_config(sc, scene, hole_start);
+  cfg.sloppy = true;
+  auto cw = std::make_unique<CoWorker>();
+  if (!ok(cw->configure(cfg)) || !ok(r.ctrl->reset_to_skill(skill))) {
+    r.error = "sloppy run: could not configure the co-worker or the skill";
+    return false;
+  }
+  const Vec3 rod_saved = r.rod_base;
+  r.rod_base = r.scene.rod.base_b;
+  RepetitionResult res;
+  const bool ok_run = cooperative_repetition(r, sc, *cw, 1000, csv, res);
+  r.rod_base = rod_saved;
+  final_error = res.final_error_m;
+  return ok_run;
+}
+
+}  // namespace
+
+bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::function<void(const std::string&)>& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& s) {
+    if (progress) progress(s);
+  };
+  result = ExperimentResult{};
+  auto rig = std::make_unique<Rig>();
+  Rig& r = *rig;
+  r.scene = hal::sim::default_scene();
+  r.scene.extras.friction_scale = sc.friction_scale;
+  r.rod_base = r.scene.rod.base_b;
+  if (sc.write_files) {
+    std::error_code ec;
+    fs::create_directories(sc.output_dir, ec);
+    if (ec) {
+      result.error = "cannot create " + sc.output_dir + ": " + ec.message();
+      return false;
+    }
+    for (const auto& e : fs::directory_iterator(sc.output_dir)) {  // no stale logs of a longer run
+      const std::string n = e.path().filename().string();
+      if (n.rfind("repetition_", 0) == 0 || n.rfind("sloppy_", 0) == 0) fs::remove(e.path(), ec);
+    }
+    std::ofstream f(fs::path(sc.output_dir) / "scenario.json");
+    f << scenario_to_json(sc).dump(2) << "\n";
+  }
+  auto fail = [&](const std::string& why) {
+    result.error = why.empty() ? r.error : why;
+    result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return false;
+  };
+  if (!make_plant(r, sc)) return fail("");
+  Vec14 q_home;
+  q_home << r.scene.model.q_home[0], r.scene.model.q_home[1];
+  if (!ok(r.plant->reset(q_home))) return fail("plant reset failed");
+  hal::sim::SimPortConfig port_cfg;
+  if (sc.realtime) {
+    (void)posix::enter_real_time({});
+    if (!ok(r.clock.start(1'000'000))) return fail("real-time clock failed to start");
+    port_cfg.pacer = &r.clock;
+  }
+  r.port = std::make_unique<hal::sim::SimRobotPort>(*r.plant, port_cfg);
+  r.ctrl = std::make_unique<Controller>();
+  const ControllerParams params = controller_params(sc);
+  if (!ok(r.ctrl->init(r.scene.model, params))) return fail("controller init refused the parameters");
+  result.initial_stiffness_Npm = params.stiffness.k_ao / (params.stiffness.s0 + params.stiffness.eps);
+  for (int i = 0; i < 200; ++i) {  // idle: gravity compensation, first measurements
+    if (!tick(r, nullptr)) return fail("");
+  }
+
+  const Vec3 hole_start = hole_position(r);
+  const CoWorkerConfig cfg = coworker_config(sc, r.scene, hole_start);
+  auto cw = std::make_unique<CoWorker>();
+  if (!ok(cw->configure(cfg))) return fail("co-worker configuration refused");
+  result.preferred_duration_s = cfg.preferred_duration_s;
+
+  say("demonstration (kinesthetic guiding, " + std::to_string(cfg.demo_slowness).substr(0, 4) + " x the preferred duration)");
+  if (!demonstrate(r, sc, *cw, result.demonstration_duration_s)) return fail("");
+  {
+    char b[160];
+    std::snprintf(b, sizeof b, "demonstration: %.2f s recorded, skill encoded", result.demonstration_duration_s);
+    say(b);
+  }
+  auto initial_skill = std::make_unique<Skill>(r.ctrl->skill());
+  std::unique_ptr<Skill> learned_skill;
+
+  auto run_rep = [&](int index, bool after) -> bool {
+    RepetitionResult res;
+    res.index = index;
+    res.after_displacement = after;
+    char name[64];
+    std::snprintf(name, sizeof name, "repetition_%02d.csv", index);
+    if (!cooperative_repetition(r, sc, *cw, std::uint32_t(index), rep_csv_path(sc, name), res)) return false;
+    if (r.ctrl->last_error() != Status::kOk) {
+      r.error = std::string("adaptation failed: ") + to_string(r.ctrl->last_error());
+      return false;
+    }
+    result.repetitions.push_back(res);
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "repetition %2d%s: %.2f s, final error %.1f mm, learned goal %.1f mm, effort %.1f Ns, "
+                  "K precise/free %.0f/%.0f N/m",
+                  index, after ? " (rod moved)" : "", res.duration_s, 1e3 * res.final_error_m,
+                  1e3 * res.learned_goal_error_m, res.human_effort_Ns, res.stiffness_orthogonal_precise_Npm,
+                  res.stiffness_orthogonal_free_Npm);
+    say(line);
+    return true;
+  };
+
+  int index = 0;
+  for (int i = 0; i < sc.repetitions; ++i) {
+    if (!run_rep(++index, false)) return fail("");
+  }
+  learned_skill = std::make_unique<Skill>(r.ctrl->skill());
+
+  if (sc.displacement_y_m != 0.0 && sc.max_relearn_repetitions > 0) {
+    r.rod_base = r.scene.rod.base_b + Vec3(0.0, sc.displacement_y_m, 0.0);
+    SceneParams moved = r.scene;
+    moved.rod.base_b = r.rod_base;
+    if (!ok(cw->set_goal(hal::sim::goal_hole_position(moved)))) return fail("co-worker refused the new goal");
+    char b[128];
+    std::snprintf(b, sizeof b, "the rod moved %+.0f cm in global y", 100.0 * sc.displacement_y_m);
+    say(b);
+    for (int k = 1; k <= sc.max_relearn_repetitions; ++k) {
+      if (!run_rep(++index, true)) return fail("");
+      const RepetitionResult& last = result.repetitions.back();
+      if (last.learned_goal_error_m <= 0.01 &&
+          last.stiffness_orthogonal_precise_Npm >= 2.0 * last.stiffness_orthogonal_free_Npm) {
+        result.relearn_repetitions = k;
+        say("relearned after " + std::to_string(k) + " repetition(s)");
+        break;
+      }
+    }
+    if (!result.relearn_repetitions) say("not relearned within max_relearn_repetitions");
+  }
+
+  if (sc.sloppy_check) {
+    double e_learned = 0, e_initial = 0;
+    if (!sloppy_run(r, sc, *learned_skill, hole_start, rep_csv_path(sc, "sloppy_learned.csv"), e_learned)) return fail("");
+    if (!sloppy_run(r, sc, *initial_skill, hole_start, rep_csv_path(sc, "sloppy_unlearned.csv"), e_initial)) return fail("");
+    result.sloppy_final_error_learned_m = e_learned;
+    result.sloppy_final_error_unlearned_m = e_initial;
+    char b[160];
+    std::snprintf(b, sizeof b, "sloppy co-worker: final error %.1f mm with the learned skill, %.1f mm with the initial one",
+                  1e3 * e_learned, 1e3 * e_initial);
+    say(b);
+  }
+  result.simulated_s = r.t;
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (sc.write_files) {
+    std::ofstream f(fs::path(sc.output_dir) / "summary.json");
+    f << summary_json(result).dump(2) << "\n";
+    if (!f.good()) return fail("writing summary.json failed");
+  }
+  return true;
+}
+
+}  // namespace coop::experiment

@@ -1,0 +1,110 @@
+// coop-sim's experiment runner: the paper's section V (Nemec et al. 2016) end to end in simulation.
+// The controller (coop::Controller, Algorithm 1) runs in the loop over the simulation robot port
+// (hal/sim: MuJoCo or the model plant) with the simulated co-worker guiding the plate:
+//
+//   demonstration (kinesthetic, slow) -> encode -> N cooperative repetitions (each: the robot carries the
+//   plate back to the start, the person guides it over the obstacle onto the rod, the skill adapts)
+//   -> the rod moves (displacement) -> repetitions until relearned (at most max_relearn_repetitions)
+//   -> the sloppy co-worker once with the learned skill and once with the initial skill.
+//
+// docs/experiment.md documents the scenario, the co-worker, the metrics, the outputs and the results.
+// Host tool code: it may allocate (the controller object is large and lives on the heap here).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace coop::experiment {
+
+/// Everything a run is made of. Defaults: the paper's section V (docs/experiment.md).
+struct Scenario {
+  std::string plant = "mujoco";         ///< "mujoco" | "model"
+  std::uint64_t seed = 1;               ///< co-worker deviations (per repetition)
+  int repetitions = 8;                  ///< cooperative repetitions before the displacement
+  int max_relearn_repetitions = 8;      ///< after the displacement: until relearned, at most this many
+  double displacement_y_m = -0.10;      ///< rod displacement in global y [m]; 0: no displacement phase
+  bool sloppy = false;                  ///< the co-worker of the main sequence is sloppy near the goal
+  bool sloppy_check = true;             ///< run the sloppy co-worker with the learned and the initial skill
+  bool realtime = false;                ///< pace the loop at 1 kHz wall time (PeriodicClock)
+  std::string output_dir = "results/paper-experiment";
+  bool write_files = true;              ///< CSV logs, summary.json, scenario.json
+  int csv_decimation = 10;              ///< one CSV row every this many ticks (10: 100 Hz)
+  // --- the controller (paper values) ---
+  double zeta = 0.4;                    ///< learning factor of (30)-(32)
+  double K_rp = 800.0;                  ///< relative stiffness [paper's N/m]
+  double K_ap_initial = 100.0;          ///< initial absolute stiffness [paper's N/m]
+  double v0 = 0.1;                      ///< speed threshold of (36) [m/s]
+  std::string stiffness_mode = "acceleration";  ///< "acceleration" (paper's (24), K in 1/s^2) | "force" (N/m)
+  double k_ao = 0.02;                   ///< k_a,o of (34) [N m]
+  double eps = 1.0e-5;                  ///< epsilon of (34) [m^2]
+  double gamma1 = 0.45, gamma2 = 0.1, gamma3 = 0.02;  ///< (36)
+  double lambda = 15.0;                 ///< (38) [1/m]
+  // --- the scene ---
+  double friction_scale = 0.1;          ///< joint friction of the plant (JointExtras::friction_scale)
+  // --- the co-worker ---
+  double preferred_duration_s = 6.0;    ///< T_pref
+  double demo_slowness = 2.0;           ///< demonstration duration / T_pref
+  double coworker_stiffness_Npm = 300.0;  ///< K_h
+  double coworker_damping_Nspm = 30.0;    ///< D_h
+  double coworker_max_force_N = 40.0;     ///< F_max
+  /// Where the person's force acts: "centre" (the plate frame's origin: the person's wrist keeps the plate
+  /// level, docs/experiment.md) or "edge" (hal/sim's grip point, the middle of the far edge, force only).
+  std::string coworker_grip = "centre";
+  // --- timing of a repetition ---
+  double dwell_s = 1.0;                 ///< the person keeps guiding this long after the robot stopped [s]
+  double max_repetition_s = 60.0;       ///< a repetition longer than this is an error
+};
+
+/// Parse a JSON scenario (keys as the field names above; unknown keys are an error). On error `error` says
+/// why and `scenario` is unchanged.
+[[nodiscard]] bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string& error);
+[[nodiscard]] nlohmann::json scenario_to_json(const Scenario& scenario);
+
+/// Metrics of one cooperative repetition (the fields of summary.json, docs/experiment.md).
+struct RepetitionResult {
+  int index = 0;                          ///< 1, 2, ... over the whole run
+  bool after_displacement = false;
+  double duration_s = 0;                  ///< Cooperating: start_repetition until the phase passed x_min
+  double final_error_m = 0;               ///< measured hole to rod axis (horizontal) after the dwell
+  double learned_goal_error_m = 0;        ///< the updated skill's goal (hole) to the rod axis
+  double human_effort_Ns = 0;             ///< integral of |F_h| over the robot's motion (Cooperating, Adapting)
+  double human_peak_force_N = 0;
+  double stiffness_orthogonal_precise_Npm = 0;  ///< mean (k_n + k_b)/2 over the precision segments
+  double stiffness_orthogonal_free_Npm = 0;     ///< the same over free transport
+  double stiffness_orthogonal_min_final_approach_Npm = 0;  ///< min(k_n, k_b) over the approach segment
+  double stiffness_tangent_Npm = 0;       ///< mean k_t (along the path)
+  double max_relative_position_error_m = 0;       ///< whole repetition incl. return and dwell
+  double max_relative_orientation_error_deg = 0;
+};
+
+struct ExperimentResult {
+  std::vector<RepetitionResult> repetitions;
+  double initial_stiffness_Npm = 0;
+  double demonstration_duration_s = 0;
+  double preferred_duration_s = 0;
+  std::optional<int> relearn_repetitions;  ///< none: never relearned
+  std::optional<double> sloppy_final_error_learned_m;
+  std::optional<double> sloppy_final_error_unlearned_m;
+  double simulated_s = 0;                  ///< simulated time of the whole run
+  double wall_s = 0;                       ///< wall time of the whole run
+  std::string error;                       ///< empty when the run completed
+};
+
+/// The summary.json document (exactly the fields).
+[[nodiscard]] nlohmann::json summary_json(const ExperimentResult& result);
+
+/// Run the scenario. `progress` (may be empty) gets one line per repetition and per phase. Returns false
+/// (and result.error) when something failed (plant, controller fault, repetition timeout, files).
+[[nodiscard]] bool run_experiment(const Scenario& scenario, ExperimentResult& result,
+                                  const std::function<void(const std::string&)>& progress = {});
+
+/// One line of the per-repetition table (tools/demo, the progress output).
+[[nodiscard]] std::string table_header();
+[[nodiscard]] std::string table_row(const RepetitionResult& r);
+
+}  // namespace coop::experiment

@@ -1,0 +1,142 @@
+// coop-sim: the paper's experiment (section V) with the controller in the loop over the simulation HAL.
+// Usage: coop-sim [--scenario FILE.json] [options]   (coop-sim --help; docs/experiment.md)
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "experiment.hpp"
+
+namespace {
+
+void usage() {
+  std::puts(
+      "coop-sim: the paper's experiment (Nemec et al. 2016, section V) in simulation\n"
+      "usage: coop-sim [--scenario FILE.json] [options]   (options override the file)\n"
+      "  --plant mujoco|model     simulated robot (default mujoco)\n"
+      "  --seed N                 co-worker deviations (default 1)\n"
+      "  --repetitions N          cooperative repetitions before the displacement (default 8)\n"
+      "  --relearn-max N          at most N repetitions after the displacement (default 8)\n"
+      "  --displacement M         rod displacement in global y [m] (default -0.10; 0: none)\n"
+      "  --sloppy                 the main co-worker is sloppy near the goal\n"
+      "  --no-sloppy-check        skip the sloppy co-worker runs (learned / initial skill)\n"
+      "  --realtime               pace the 1 kHz loop in wall time\n"
+      "  --output DIR             output folder (default results/paper-experiment)\n"
+      "  --no-files               write nothing (metrics on stdout only)\n"
+      "  --quiet                  no progress lines\n"
+      "JSON keys: the same as scenario.json in the output folder (docs/experiment.md).");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace coop::experiment;
+  Scenario sc;
+  bool quiet = false;
+  // the scenario file first, then the options on top
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) {
+      std::ifstream f(argv[i + 1]);
+      if (!f) {
+        std::fprintf(stderr, "coop-sim: cannot open %s\n", argv[i + 1]);
+        return 2;
+      }
+      nlohmann::json j;
+      try {
+        f >> j;
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "coop-sim: %s: %s\n", argv[i + 1], e.what());
+        return 2;
+      }
+      std::string error;
+      if (!scenario_from_json(j, sc, error)) {
+        std::fprintf(stderr, "coop-sim: %s: %s\n", argv[i + 1], error.c_str());
+        return 2;
+      }
+    }
+  }
+  nlohmann::json overrides = nlohmann::json::object();
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* what) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "coop-sim: %s needs %s\n", a.c_str(), what);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    try {
+      if (a == "--help" || a == "-h") {
+        usage();
+        return 0;
+      } else if (a == "--scenario") {
+        ++i;
+      } else if (a == "--plant") {
+        overrides["plant"] = value("mujoco|model");
+      } else if (a == "--seed") {
+        overrides["seed"] = std::stoull(value("a number"));
+      } else if (a == "--repetitions") {
+        overrides["repetitions"] = std::stoi(value("a number"));
+      } else if (a == "--relearn-max") {
+        overrides["max_relearn_repetitions"] = std::stoi(value("a number"));
+      } else if (a == "--displacement") {
+        overrides["displacement_y_m"] = std::stod(value("metres"));
+      } else if (a == "--sloppy") {
+        overrides["sloppy"] = true;
+      } else if (a == "--no-sloppy-check") {
+        overrides["sloppy_check"] = false;
+      } else if (a == "--realtime") {
+        overrides["realtime"] = true;
+      } else if (a == "--output") {
+        overrides["output_dir"] = value("a folder");
+      } else if (a == "--no-files") {
+        overrides["write_files"] = false;
+      } else if (a == "--quiet") {
+        quiet = true;
+      } else {
+        std::fprintf(stderr, "coop-sim: unknown option %s (--help)\n", a.c_str());
+        return 2;
+      }
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "coop-sim: bad value for %s\n", a.c_str());
+      return 2;
+    }
+  }
+  std::string error;
+  if (!scenario_from_json(overrides, sc, error)) {
+    std::fprintf(stderr, "coop-sim: %s\n", error.c_str());
+    return 2;
+  }
+  if (!quiet) {
+    std::printf("coop-sim: plant %s, seed %llu, %d repetitions, rod displacement %+.3f m, output %s\n", sc.plant.c_str(),
+                static_cast<unsigned long long>(sc.seed), sc.repetitions, sc.displacement_y_m,
+                sc.write_files ? sc.output_dir.c_str() : "(none)");
+    std::fflush(stdout);
+  }
+  ExperimentResult result;
+  const bool ok = run_experiment(sc, result, [&](const std::string& line) {
+    if (!quiet) {
+      std::printf("  %s\n", line.c_str());
+      std::fflush(stdout);
+    }
+  });
+  if (!ok) {
+    std::fprintf(stderr, "coop-sim: FAILED: %s\n", result.error.c_str());
+    return 1;
+  }
+  std::printf("\n%s\n", table_header().c_str());
+  for (const RepetitionResult& r : result.repetitions) std::printf("%s\n", table_row(r).c_str());
+  std::printf("\ndemonstration %.2f s (preferred %.2f s); relearned after the displacement: %s\n",
+              result.demonstration_duration_s, result.preferred_duration_s,
+              result.relearn_repetitions ? (std::to_string(*result.relearn_repetitions) + " repetition(s)").c_str() : "no");
+  if (result.sloppy_final_error_learned_m) {
+    std::printf("sloppy co-worker final error: %.1f mm with the learned skill, %.1f mm with the initial skill\n",
+                1e3 * *result.sloppy_final_error_learned_m, 1e3 * *result.sloppy_final_error_unlearned_m);
+  }
+  std::printf("simulated %.1f s in %.1f s wall time (%.1fx real time)\n", result.simulated_s, result.wall_s,
+              result.simulated_s / std::max(result.wall_s, 1e-9));
+  if (sc.write_files) std::printf("outputs: %s/summary.json, CSV logs per repetition\n", sc.output_dir.c_str());
+  return 0;
+}
