@@ -1,7 +1,10 @@
 // SPD square root (for eq. 37) and the Frenet-Serret path frame of eq. (33) with suspension.
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Eigenvalues>
 
 #include "coop/math/linalg.hpp"
 #include "test_helpers.hpp"
@@ -100,4 +103,28 @@ TEST(PathFrame, DefaultsBeforeFirstFrame) {
   CHECK(f.has_frame);
   check_orthonormal_right_handed(f.R_bp);
   COOP_CHECK_NEAR_MAT(Vec3(0, 0, -1), Vec3(f.R_bp.col(2)), 1e-15);
+}
+
+TEST_GROUP(JacobiEigen){};
+
+TEST(JacobiEigen, MatchesEigensSolverOnRandomSymmetricMatrices) {
+  test::Rng rng(13);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix<double, 12, 12> B;
+    for (int r = 0; r < 12; ++r)
+      for (int c = 0; c < 12; ++c) B(r, c) = rng.uniform(-1, 1);
+    Eigen::Matrix<double, 12, 12> A = B * B.transpose();
+    if (trial % 3 == 0) A.diagonal()(5) += 1e6;  // badly scaled
+    if (trial % 5 == 0) A = A - A.col(0) * A.col(0).transpose() / A(0, 0);  // singular
+    Eigen::Matrix<double, 12, 1> lambda;
+    Eigen::Matrix<double, 12, 12> V;
+    symmetric_eigen_jacobi<12>(A, lambda, V);
+    const double scale = A.norm();
+    CHECK((V * lambda.asDiagonal() * V.transpose() - A).norm() <= 1e-12 * scale);
+    CHECK((V.transpose() * V - Eigen::Matrix<double, 12, 12>::Identity()).norm() <= 1e-12);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> es(A);  // independent reference
+    Eigen::Matrix<double, 12, 1> sorted = lambda;
+    std::sort(sorted.data(), sorted.data() + 12);
+    CHECK((sorted - es.eigenvalues()).norm() <= 1e-12 * scale);
+  }
 }

@@ -2,6 +2,8 @@
 // docs/control.md explains the structure and every rule used here.
 #include "coop/control/impedance.hpp"
 
+#include "coop/math/linalg.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -153,7 +155,8 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   }
   for (int i = 0; i < 2; ++i) {
     data.W[i] = ts.J_e.middleCols<7>(7 * i).transpose();
-    data.llt_H[i].matrixL().solveInPlace(data.W[i]);
+    // column by column: Eigen's matrix-RHS triangular solve goes through its blocked (heap-capable) kernel
+    for (int c = 0; c < 12; ++c) data.llt_H[i].matrixL().solveInPlace(data.W[i].col(c));
   }
   // lazyProduct: coefficient-based, unrolled for these small fixed sizes (no GEMM blocking machinery)
   data.Minv.noalias() = data.W[0].transpose().lazyProduct(data.W[0]);
@@ -188,22 +191,23 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   }
   data.use_eigen = use_eigen;
   if (use_eigen) {
-    data.eig_A.compute(A, Eigen::ComputeEigenvectors);
-    if (data.eig_A.info() != Eigen::Success) {
+    symmetric_eigen_jacobi<12>(A, data.eig_lambda, data.eig_V);
+    if (!data.eig_lambda.allFinite() || !data.eig_V.allFinite()) {
       fallback_torque(arm_1, arm_2, qdot, params, data, out);
       return Status::kSingular;
     }
     Vec12 inv_lambda;
-    const Vec12& lambda = data.eig_A.eigenvalues();  // ascending
-    out.lambda_min_scaled = lambda[0];
+    const Vec12& lambda = data.eig_lambda;  // unsorted
+    out.lambda_min_scaled = lambda.minCoeff();
     for (int i = 0; i < 12; ++i) {
       const bool floored = !(lambda[i] >= floor);
       if (floored) out.flags.damped = true;
       const Scalar l = floored ? floor : lambda[i];
       inv_lambda[i] = l > Scalar(0) ? Scalar(1) / l : Scalar(0);  // floor = 0 and lambda <= 0: drop
     }
-    const Mat12& V = data.eig_A.eigenvectors();
-    const Mat12 A_inv = V * inv_lambda.asDiagonal() * V.transpose();
+    const Mat12& V = data.eig_V;
+    const Mat12 V_scaled = V * inv_lambda.asDiagonal();
+    const Mat12 A_inv = V_scaled.lazyProduct(V.transpose());  // coefficient-based: no GEMM blocking
     data.M_e = data.jacobi.asDiagonal() * A_inv * data.jacobi.asDiagonal();
   }
   data.factors_valid = true;
@@ -296,7 +300,9 @@ Status task_inertia(const ControlData& data, Mat12& M_e) noexcept {
   if (data.use_eigen) {
     M_e = data.M_e;
   } else {
-    M_e = data.jacobi.asDiagonal() * data.llt_A.solve(Mat12::Identity()) * data.jacobi.asDiagonal();
+    Mat12 A_inv = Mat12::Identity();
+    for (int c = 0; c < 12; ++c) A_inv.col(c) = data.llt_A.solve(A_inv.col(c));
+    M_e = data.jacobi.asDiagonal() * A_inv * data.jacobi.asDiagonal();
   }
   return Status::kOk;
 }
@@ -314,8 +320,8 @@ Status dynamically_consistent_inverse(const ControlData& data, Mat14x12& Jbar_e)
   const Mat12x14& J_e = data.ts.J_e;
   Mat7x12 Hinv_JT;
   for (int i = 0; i < 2; ++i) {
-    Hinv_JT = data.llt_H[i].solve(J_e.middleCols<7>(7 * i).transpose());
-    Jbar_e.middleRows<7>(7 * i).noalias() = Hinv_JT * M_e;
+    for (int c = 0; c < 12; ++c) Hinv_JT.col(c) = data.llt_H[i].solve(J_e.row(c).segment<7>(7 * i).transpose());
+    Jbar_e.middleRows<7>(7 * i).noalias() = Hinv_JT.lazyProduct(M_e);
   }
   return Status::kOk;
 }
@@ -324,7 +330,7 @@ Status null_space_projector(const ControlData& data, Mat14& N) noexcept {
   Mat14x12 Jbar_e;
   if (dynamically_consistent_inverse(data, Jbar_e) != Status::kOk) return Status::kNotReady;
   N = Mat14::Identity();
-  N.noalias() -= Jbar_e * data.ts.J_e;
+  N.noalias() -= Jbar_e.lazyProduct(data.ts.J_e);
   return Status::kOk;
 }
 

@@ -208,8 +208,11 @@ Status DmpEncoder::solve() noexcept {
   A.diagonal().array() += lambda;
   Eigen::LLT<NormalMatrix> llt(A);
   if (llt.info() != Eigen::Success) return Status::kSingular;
-  result_.w_p = llt.solve(b_p_);
-  result_.w_o = llt.solve(b_o_);
+  // Column by column: Eigen's matrix right-hand-side solve compiles in a heap fallback for its workspace.
+  for (int c = 0; c < 3; ++c) {
+    result_.w_p.col(c) = llt.solve(b_p_.col(c));
+    result_.w_o.col(c) = llt.solve(b_o_.col(c));
+  }
   if (phase_ != nullptr) {
     SpeedMatrix An = A_nu_;
     An.diagonal().array() += kRidge * An.trace() / Scalar(kDmpSpeedKernels);

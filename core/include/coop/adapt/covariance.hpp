@@ -72,7 +72,9 @@ class FixedGridFit {
   /// Solve A w = rhs (bounded: two K x K triangular solves).
   [[nodiscard]] Status solve(const Weights& rhs, Weights& w) const noexcept {
     if (!prepared_) return Status::kNotReady;
-    const Weights solution = llt_.solve(rhs);
+    Weights solution;
+    // Column by column: Eigen's matrix right-hand-side solve compiles in a heap fallback for its workspace.
+    for (int c = 0; c < Outputs; ++c) solution.col(c) = llt_.solve(rhs.col(c));
     if (!solution.allFinite()) return Status::kNonFinite;
     w = solution;
     return Status::kOk;

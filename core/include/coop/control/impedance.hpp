@@ -131,7 +131,8 @@ struct ControlData {
   Mat12 Minv = Mat12::Identity();      ///< M_e^-1 = J_e H_e^-1 J_e^T
   Vec12 jacobi = Vec12::Ones();        ///< D^-1/2 of the Jacobi scaling
   Eigen::LLT<Mat12> llt_A;             ///< cheap path: A = L L^T
-  Eigen::SelfAdjointEigenSolver<Mat12> eig_A;  ///< damped path
+  Vec12 eig_lambda = Vec12::Ones();    ///< damped path: eigenvalues of A (unsorted), fixed-sweep Jacobi
+  Mat12 eig_V = Mat12::Identity();     ///< damped path: eigenvectors of A
   Mat12 M_e = Mat12::Identity();       ///< explicit M_e: damped path only (see task_inertia)
   bool use_eigen = false;              ///< which path the last tick took
   bool factors_valid = false;          ///< the factors above belong to the last tick

@@ -2,6 +2,8 @@
 // Frenet-Serret path frame of (33) with the paper's suspension rule.
 #pragma once
 
+#include <cmath>
+
 #include "coop/math/types.hpp"
 
 namespace coop {
@@ -34,5 +36,49 @@ bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar ep
 
 /// Symmetrise: (A + A^T) / 2.
 [[nodiscard]] inline Mat3 symmetrised(const Mat3& A) noexcept { return Scalar(0.5) * (A + A.transpose()); }
+
+}  // namespace coop
+
+namespace coop {
+
+/// Eigen-decomposition of a symmetric N x N matrix by the cyclic Jacobi method with a FIXED number of sweeps
+/// (bounded, data-independent time; no heap: Eigen's dense solver for N > 3 runs through dynamic-size blocks
+/// whose temporaries may reach the heap). A = V diag(lambda) V^T, V orthonormal, lambda unsorted.
+/// 12 sweeps reduce the off-diagonal norm of a 12 x 12 matrix to round-off (quadratic convergence).
+template <int N>
+void symmetric_eigen_jacobi(const Eigen::Matrix<Scalar, N, N>& A_in, Eigen::Matrix<Scalar, N, 1>& lambda,
+                            Eigen::Matrix<Scalar, N, N>& V, int sweeps = 12) noexcept {
+  Eigen::Matrix<Scalar, N, N> A = Scalar(0.5) * (A_in + A_in.transpose());
+  V.setIdentity();
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    for (int p = 0; p < N - 1; ++p) {
+      for (int q = p + 1; q < N; ++q) {
+        const Scalar apq = A(p, q);
+        if (apq == Scalar(0)) continue;
+        // rotation angle that zeroes A(p, q) (Golub and Van Loan, symmetric Schur 2x2)
+        const Scalar tau = (A(q, q) - A(p, p)) / (Scalar(2) * apq);
+        const Scalar t = (tau >= Scalar(0) ? Scalar(1) : Scalar(-1)) / (std::abs(tau) + std::sqrt(Scalar(1) + tau * tau));
+        const Scalar c = Scalar(1) / std::sqrt(Scalar(1) + t * t);
+        const Scalar s = t * c;
+        for (int k = 0; k < N; ++k) {  // A <- A J (columns p, q)
+          const Scalar akp = A(k, p), akq = A(k, q);
+          A(k, p) = c * akp - s * akq;
+          A(k, q) = s * akp + c * akq;
+        }
+        for (int k = 0; k < N; ++k) {  // A <- J^T A (rows p, q)
+          const Scalar apk = A(p, k), aqk = A(q, k);
+          A(p, k) = c * apk - s * aqk;
+          A(q, k) = s * apk + c * aqk;
+        }
+        for (int k = 0; k < N; ++k) {  // V <- V J
+          const Scalar vkp = V(k, p), vkq = V(k, q);
+          V(k, p) = c * vkp - s * vkq;
+          V(k, q) = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  lambda = A.diagonal();
+}
 
 }  // namespace coop
