@@ -40,3 +40,11 @@ function(coop_hal_link_bench)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL coop_hal_link_bench)
+
+# Transports (docs/fri.md, docs/fieldbus.md). The CiA 402 layer is portable (host and board); the CAN and
+# EtherCAT folders build their portable codecs for both and their POSIX carriers on the host only.
+foreach(coop_transport_dir fri cia402 can ethercat)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${coop_transport_dir}/CMakeLists.txt AND NOT TARGET coop_hal_${coop_transport_dir})
+    add_subdirectory(${coop_transport_dir})
+  endif()
+endforeach()
