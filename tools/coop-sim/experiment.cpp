@@ -245,7 +245,7 @@ Vec3 skill_goal_hole(const Rig& r, const Skill& skill) {
 }
 
 /// One control period: the person's force (from `cw` when given), the controller, the plant.
-bool tick(Rig& r, CoWorker* cw) {
+bool tick(Rig& r, CoWorker* cw, const Vec3* carry_force = nullptr) {
   if (!ok(r.port->read(r.rs))) {
     r.error = "robot port read failed";
     return false;
@@ -262,6 +262,7 @@ bool tick(Rig& r, CoWorker* cw) {
     force.point_plate = r.cw_out.point_plate;
   } else {
     r.cw_out = CoWorkerOutput{};
+    if (carry_force != nullptr) force.force_b = *carry_force;  // at the plate centre
   }
   (void)r.plant->set_plate_force(force);
   ControllerInput in;
@@ -426,17 +427,37 @@ std::string rep_csv_path(const Scenario& sc, const std::string& name) {
   return sc.write_files ? (fs::path(sc.output_dir) / name).string() : std::string();
 }
 
-/// Return to the skill's start (the robot carries the plate; the person only follows: no force).
-bool return_to_start(Rig& r, Recorder& rec) {
+/// Return to the skill's start. The robot leads (the controller's minimum-jerk return); the person carries the
+/// plate along with it: their hand follows the robot's return reference with the same spring-damper and force
+/// limit as when guiding (docs/experiment.md). Without that help a 100 N/m robot stops short by the joints'
+/// stiction (several cm) and the next repetition would start (and learn its start) elsewhere.
+bool return_to_start(Rig& r, const Scenario& sc, Recorder& rec) {
   if (!ok(r.ctrl->start_return())) {
     r.error = "start_return refused";
     return false;
   }
+  const Vec3 p0 = r.ctrl->skill().absolute.p0;
+  auto carry = [&]() {
+    const auto& ps = r.plant->state();
+    Vec3 F = sc.coworker_stiffness_Npm * (r.out.reference.absolute.p - ps.plate_b.p) +
+             sc.coworker_damping_Nspm * (r.out.reference.absolute.v - ps.plate_v_b);
+    if (F.norm() > sc.coworker_max_force_N) F *= sc.coworker_max_force_N / F.norm();
+    return F;
+  };
   while (r.ctrl->state() == ControllerState::kReturning) {
-    if (!tick(r, nullptr)) return false;
+    const Vec3 F = carry();
+    if (!tick(r, nullptr, &F)) return false;
     rec.record(false);
   }
-  for (int i = 0; i < 300; ++i) {  // settle at the start
+  // settle at the start: until the plate is within 2 mm of it and at rest (at most 3 s), then let go
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 F = carry();
+    if (!tick(r, nullptr, &F)) return false;
+    rec.record(false);
+    const auto& ps = r.plant->state();
+    if (i >= 200 && (ps.plate_b.p - p0).norm() < 0.002 && ps.plate_v_b.norm() < 0.002) break;
+  }
+  for (int i = 0; i < 200; ++i) {
     if (!tick(r, nullptr)) return false;
     rec.record(false);
   }
@@ -448,7 +469,7 @@ bool cooperative_repetition(Rig& r, const Scenario& sc, CoWorker& cw, std::uint3
                             const std::string& csv_path, RepetitionResult& res) {
   Recorder rec(r, sc, csv_path);
   rec.set_coworker(&cw);
-  if (!return_to_start(r, rec)) return false;
+  if (!return_to_start(r, sc, rec)) return false;
   if (!ok(cw.start_repetition(cw_index, r.plant->state().plate_b.R))) {
     r.error = "co-worker start_repetition refused";
     return false;

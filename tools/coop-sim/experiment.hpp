@@ -39,7 +39,9 @@ struct Scenario {
   double K_rp = 800.0;                  ///< relative stiffness [paper's N/m]
   double K_ap_initial = 100.0;          ///< initial absolute stiffness [paper's N/m]
   double v0 = 0.1;                      ///< speed threshold of (36) [m/s]
-  std::string stiffness_mode = "acceleration";  ///< "acceleration" (paper's (24), K in 1/s^2) | "force" (N/m)
+  /// "force": K, D physical (N/m, Ns/m), the paper's numbers as a KUKA LWR's impedance means them (default,
+  /// docs/experiment.md); "acceleration": the law's (24) literally, K in 1/s^2 times M_e (about 14 kg here).
+  std::string stiffness_mode = "force";
   double k_ao = 0.02;                   ///< k_a,o of (34) [N m]
   double eps = 1.0e-5;                  ///< epsilon of (34) [m^2]
   double gamma1 = 0.45, gamma2 = 0.1, gamma3 = 0.02;  ///< (36)
@@ -49,7 +51,7 @@ struct Scenario {
   // --- the co-worker ---
   double preferred_duration_s = 6.0;    ///< T_pref
   double demo_slowness = 2.0;           ///< demonstration duration / T_pref
-  double coworker_stiffness_Npm = 300.0;  ///< K_h
+  double coworker_stiffness_Npm = 1000.0; ///< K_h (hal/sim default 300; 100..1000 N/m reported)
   double coworker_damping_Nspm = 30.0;    ///< D_h
   double coworker_max_force_N = 40.0;     ///< F_max
   /// Where the person's force acts: "centre" (the plate frame's origin: the person's wrist keeps the plate

@@ -316,14 +316,20 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
       run_law = false;
       break;
     case ControllerState::kDemonstrating: {
-      // absolute task free (zero stiffness, light damping), relative task keeps the grip
-      reference_.absolute = TaskReference{};
-      reference_.absolute.p = ts_.x.p_a;
-      reference_.absolute.q = ts_.x.q_a;
+      // absolute position free (zero stiffness, light damping), relative task keeps the grip. The absolute
+      // orientation keeps its holding gains toward the orientation the demonstration started with: with
+      // K_aq = 0 it is neutrally stable, and a force on the object (which couples into rotation through M_e)
+      // turns it without bound (a simulated person pushing the plate tilted it 30-60 deg in 12 s).
+      {
+        const Quat q_hold = reference_.absolute.q;  // set by hold_here() in start_demonstration()
+        reference_.absolute = TaskReference{};
+        reference_.absolute.p = ts_.x.p_a;
+        reference_.absolute.q = q_hold;
+      }
       gains_.K_ap.setZero();
       gains_.D_ap = Mat3::Identity() * params_.demo_absolute_damping;
-      gains_.K_aq.setZero();
-      gains_.D_aq.setConstant(params_.demo_absolute_damping);
+      gains_.K_aq = params_.gains.K_aq;
+      gains_.D_aq = params_.gains.D_aq;
       if (demo_tick_ % config::kDemoDecimation == 0) {
         const Status a = demo_abs_.push(demo_time_, ts_.x.p_a, ts_.x.q_a);
         const Status r = demo_rel_.push(demo_time_, ts_.x.p_r, ts_.x.q_r);
