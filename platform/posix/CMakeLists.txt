@@ -8,7 +8,7 @@ target_include_directories(coop_platform PUBLIC ${PROJECT_SOURCE_DIR}/platform/i
 target_compile_options(coop_platform PRIVATE -Wall -Wextra -Werror)
 
 find_package(Threads REQUIRED)
-add_library(coop_platform_posix STATIC src/periodic_clock.cpp)
+add_library(coop_platform_posix STATIC src/periodic_clock.cpp src/udp_socket.cpp)
 add_library(coop::platform_posix ALIAS coop_platform_posix)
 target_include_directories(coop_platform_posix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_platform_posix PUBLIC coop::hal coop::platform Threads::Threads)

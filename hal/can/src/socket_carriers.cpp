@@ -12,6 +12,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "coop/platform/posix/udp_socket.hpp"
+
 #include <cstring>
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the SocketCAN wire codec assumes a little-endian host");
@@ -97,32 +99,7 @@ Status make_socketpair(int& fd_a, int& fd_b) noexcept {
 }
 
 Status open_udp_loopback(std::uint16_t local_port, std::uint16_t remote_port, int& fd_out) noexcept {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return Status::kWrongState;
-  const int one = 1;
-  (void)::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-  const int size = 1 << 20;
-  (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &size, sizeof size);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = htons(local_port);
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return Status::kWrongState;
-  }
-  if (remote_port != 0) {
-    sockaddr_in r{};
-    r.sin_family = AF_INET;
-    r.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    r.sin_port = htons(remote_port);
-    if (::connect(fd, reinterpret_cast<const sockaddr*>(&r), sizeof r) != 0) {
-      ::close(fd);
-      return Status::kWrongState;
-    }
-  }
-  fd_out = fd;
-  return Status::kOk;
+  return posix::open_loopback_udp(local_port, remote_port, 1 << 20, fd_out);
 }
 
 SocketCanCarrier::~SocketCanCarrier() { close(); }

@@ -11,6 +11,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "coop/platform/posix/udp_socket.hpp"
+
 #include <cstring>
 #include <ctime>
 
@@ -72,30 +74,7 @@ Status DatagramEthercatCarrier::receive(std::uint8_t* bytes, std::size_t capacit
 }
 
 Status open_udp(std::uint16_t local_port, std::uint16_t remote_port, int& fd_out) noexcept {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return Status::kWrongState;
-  const int one = 1;
-  (void)::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = htons(local_port);
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return Status::kWrongState;
-  }
-  if (remote_port != 0) {
-    sockaddr_in r{};
-    r.sin_family = AF_INET;
-    r.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    r.sin_port = htons(remote_port);
-    if (::connect(fd, reinterpret_cast<const sockaddr*>(&r), sizeof r) != 0) {
-      ::close(fd);
-      return Status::kWrongState;
-    }
-  }
-  fd_out = fd;
-  return Status::kOk;
+  return posix::open_loopback_udp(local_port, remote_port, 0, fd_out);
 }
 
 RawEthercatCarrier::~RawEthercatCarrier() {
