@@ -82,7 +82,11 @@ Status CoWorker::configure(const CoWorkerConfig& c) noexcept {
       !std::isfinite(c.task_change_threshold_m) || c.task_change_threshold_m < 0.0 ||
       !std::isfinite(c.hold_back_distance_m) || c.hold_back_distance_m < 0.0 || !finite_pos(c.hold_back_blend_m) ||
       !finite_pos(c.hold_back_pace) || c.hold_back_pace > 1.0 || !std::isfinite(c.agree_force_N) ||
-      c.agree_force_N < 0.0 || !std::isfinite(c.disagree_force_N) || c.disagree_force_N <= c.agree_force_N) {
+      c.agree_force_N < 0.0 || !std::isfinite(c.disagree_force_N) || c.disagree_force_N <= c.agree_force_N ||
+      !std::isfinite(c.placement_distance_m) || c.placement_distance_m < 0.0 || !finite_pos(c.placement_radius_m) ||
+      !std::isfinite(c.placement_fade_s) || c.placement_fade_s < 0.0 ||
+      !std::isfinite(c.placement_gain_Npms) ||
+      c.placement_gain_Npms < 0.0 || !std::isfinite(c.placement_max_force_N) || c.placement_max_force_N < 0.0) {
     return Status::kInvalidArgument;
   }
   config_ = c;
@@ -272,6 +276,8 @@ Status CoWorker::start(CoWorkerMode mode, std::uint32_t index, const Mat3& R_pla
   plate_index_ = 0;
   hold_force_sum_ = 0.0;
   hold_time_ = 0.0;
+  placement_integral_.setZero();
+  placement_time_ = 0.0;
   return Status::kOk;
 }
 
@@ -370,10 +376,29 @@ Status CoWorker::step(double dt, const Pose& plate_b, const Vec3& v_plate_b, con
   const double s_h = L * min_jerk(progress_);
   const double sdot_h = progress_ >= 1.0 ? 0.0 : L * min_jerk_rate(progress_) * progress_rate;
 
+  // Placement (docs/simulation.md): once the intention has arrived near the goal the careful person looks at
+  // the hole and the rod: their aim moves from where their sloppiness put it onto the goal (the deviation
+  // fades out over placement_fade_s) and they keep pushing until the hole is there (a slow integral of the
+  // hole's error, bounded by clamping the integral itself, integrated only within placement_radius_m).
+  const bool places = mode_ != CoWorkerMode::kIdle && c.placement && (!c.sloppy || c.sloppy_places) &&
+                      s_h >= L - c.placement_distance_m;
+  double aim = 1.0;       // share of the deviation the person still means
+  double aim_rate = 0.0;  // its time derivative [1/s]
+  if (places) {
+    placement_time_ += dt;
+    if (c.placement_fade_s > 0.0) {
+      aim = 1.0 - smooth(placement_time_ / c.placement_fade_s);
+      aim_rate = -min_jerk_rate(placement_time_ / c.placement_fade_s) / c.placement_fade_s;
+    } else {
+      aim = 0.0;
+    }
+  }
+
   // Intended reference point: nominal path plus the deviation of this repetition.
   Vec3 p_nom, t, n1, n2;
   path_at(s_h, p_nom, t, n1, n2);
-  const Vec3 dev = deviation_at(s_h, off_a_, off_b_);
+  const Vec3 dev_full = deviation_at(s_h, off_a_, off_b_);
+  const Vec3 dev = aim * dev_full;
   const Vec3 p_int = p_nom + dev;
   const double h = 0.5 * ds_m_;
   Vec3 pa, pb, tt, m1, m2;
@@ -381,8 +406,9 @@ Status CoWorker::step(double dt, const Pose& plate_b, const Vec3& v_plate_b, con
   const double s_hi = s_h + h > L ? L : s_h + h;
   path_at(s_lo, pa, tt, m1, m2);
   path_at(s_hi, pb, tt, m1, m2);
-  const Vec3 dpds = (pb + deviation_at(s_hi, off_a_, off_b_) - pa - deviation_at(s_lo, off_a_, off_b_)) / (s_hi - s_lo);
-  const Vec3 v_int = dpds * sdot_h;
+  const Vec3 dpds = (pb - pa + aim * (deviation_at(s_hi, off_a_, off_b_) - deviation_at(s_lo, off_a_, off_b_))) /
+                    (s_hi - s_lo);
+  const Vec3 v_int = dpds * sdot_h + aim_rate * dev_full;
 
   // The hand: spring-damper at the grip point toward the intended grip point, saturated.
   const Vec3 grip_offset_b = plate_b.R * (c.grip_point_plate - c.reference_point_plate);
@@ -390,6 +416,16 @@ Status CoWorker::step(double dt, const Pose& plate_b, const Vec3& v_plate_b, con
   const Vec3 grip_v_b = v_plate_b + omega_b.cross(plate_b.R * c.grip_point_plate);
   const Vec3 grip_int_b = p_int + R_intended_b_ * (c.grip_point_plate - c.reference_point_plate);
   Vec3 force = c.stiffness_Npm * (grip_int_b - grip_b) + c.damping_Nspm * (v_int - grip_v_b);
+  Vec3 placement_force = Vec3::Zero();
+  if (places && c.placement_gain_Npms > 0.0) {
+    const Vec3 hole_error_b = p_int - ref_b;  // what the person looks at: the hole against their aim
+    if (hole_error_b.norm() <= c.placement_radius_m) placement_integral_ += hole_error_b * dt;
+    const double bound = c.placement_max_force_N / c.placement_gain_Npms;
+    const double size = placement_integral_.norm();
+    if (size > bound) placement_integral_ *= bound / size;
+    placement_force = c.placement_gain_Npms * placement_integral_;
+    force += placement_force;
+  }
   const double magnitude = force.norm();
   out.saturated = magnitude > c.max_force_N;
   if (out.saturated) force *= c.max_force_N / magnitude;
@@ -400,6 +436,7 @@ Status CoWorker::step(double dt, const Pose& plate_b, const Vec3& v_plate_b, con
   }
 
   out.force_b = force;
+  out.placement_force_b = placement_force;
   out.point_plate = c.grip_point_plate;
   out.p_intended_b = p_int;
   out.v_intended_b = v_int;

@@ -77,8 +77,8 @@ TEST(Stiffness, BoundsAndSlowMotion) {
   DOUBLES_EQUAL(2000.0, k_n, 1e-6);
   // below v_0 it drops toward gamma_2 / rho_max of that
   across_path_gains(p, R_bp, Mat3::Zero(), speed_switch(p, 0.0), k_n, k_b);
-  CHECK(k_n < 0.11 * 2000.0);
-  CHECK(k_n > 0.09 * 2000.0);
+  CHECK(k_n < 0.21 * 2000.0);
+  CHECK(k_n > 0.19 * 2000.0);
 }
 
 TEST(Stiffness, RateLimitedNeverSteps) {

@@ -1,6 +1,7 @@
 // The paper's section V in simulation (tools/coop-sim, docs/experiment.md): runs a scenario with the
-// controller in the loop and checks the trends of issue 8 that this simulation reproduces. The trends it
-// does not reproduce are listed in docs/experiment.md ("Results") and are reported, not asserted.
+// controller in the loop and asserts the thresholds of issue 8 that this simulation meets. Those it does not
+// meet (effort, the approach stiffness after the displacement, relearn_repetitions, the sloppy co-worker)
+// are reported, not asserted; docs/experiment.md ("Results") says why.
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
@@ -38,11 +39,11 @@ TEST(Experiment, PaperScenarioLearnsTheTaskAndRelearnsItAfterTheRodMoved) {
   const RepetitionResult& eighth = r.repetitions[7];
   CHECK(!eighth.after_displacement && r.repetitions[8].after_displacement);
   DOUBLES_EQUAL(100.0, r.initial_stiffness_Npm, 1e-9);
-  // By repetition 8 (issue thresholds in brackets where this simulation falls short, docs/experiment.md):
-  // placement within 1 cm [5 mm], across-path stiffness in the precision segments >= 2.5x the initial [3x] and
-  // >= 2x that in free transport, rising by learning (not by construction).
-  CHECK(eighth.final_error_m <= 0.010);
-  CHECK(eighth.stiffness_orthogonal_precise_Npm >= 2.5 * r.initial_stiffness_Npm);
+  // By repetition 8 (the issue's thresholds): final error <= 5 mm (measured, with the person's help),
+  // across-path stiffness in the precision segments >= 3x the initial 100 N/m and >= 2x that in free
+  // transport, rising by learning (not by construction).
+  CHECK(eighth.final_error_m <= 0.005);
+  CHECK(eighth.stiffness_orthogonal_precise_Npm >= 3.0 * r.initial_stiffness_Npm);
   CHECK(eighth.stiffness_orthogonal_precise_Npm >= 2.0 * eighth.stiffness_orthogonal_free_Npm);
   CHECK(first.stiffness_orthogonal_precise_Npm < 0.5 * eighth.stiffness_orthogonal_precise_Npm);
   // along the path the stiffness stays at k_a,z
@@ -52,6 +53,10 @@ TEST(Experiment, PaperScenarioLearnsTheTaskAndRelearnsItAfterTheRodMoved) {
   // after the displacement: the old goal is wrong by the displacement, and the learned goal follows the rod
   // (zeta = 0.4: the gap closes by about 40 % per repetition)
   const RepetitionResult& last = r.repetitions.back();
+  // the measured final error is <= 5 mm again within 3 repetitions after the displacement
+  bool placed_again = false;
+  for (std::size_t i = 8; i < r.repetitions.size() && i < 11; ++i) placed_again |= r.repetitions[i].final_error_m <= 0.005;
+  CHECK(placed_again);
   CHECK(r.repetitions[8].learned_goal_error_m > 0.03);
   CHECK(last.learned_goal_error_m < 0.3 * r.repetitions[8].learned_goal_error_m);
   CHECK(last.learned_goal_error_m <= 0.01);

@@ -177,6 +177,69 @@ TEST(CoWorker, MovedRodMovesTheIntentionAndTheHesitationFades) {
   CHECK(ok(small.set_goal(small.goal_b() + Vec3(0.0, 0.0, 0.001))));
 }
 
+namespace {
+
+/// A point plate with Coulomb stiction F_c (it does not move while |F| <= F_c): where does the person leave it?
+Vec3 place_against_stiction(CoWorker& cw, double stiction_N, double& max_placement_N, double& max_force_N) {
+  PointPlate plate;
+  plate.pose.p = cw.config().waypoints_b[0] - cw.config().reference_point_plate;
+  CHECK(ok(cw.start_demonstration(Mat3::Identity())));  // no deviation: the intention ends on the goal
+  const double dt = 0.001;
+  CoWorkerOutput out;
+  max_placement_N = 0.0;
+  max_force_N = 0.0;
+  double after_s = 0.0;
+  for (int k = 0; k < 60000 && after_s < 3.0; ++k) {
+    CHECK(ok(cw.step(dt, plate.pose, plate.v, Vec3::Zero(), out)));
+    max_placement_N = std::max(max_placement_N, out.placement_force_b.norm());
+    max_force_N = std::max(max_force_N, out.force_b.norm());
+    const Vec3 f = out.force_b;
+    if (plate.v.norm() < 1e-4 && f.norm() <= stiction_N) {
+      plate.v.setZero();  // stuck
+    } else {
+      const Vec3 dir = plate.v.norm() >= 1e-4 ? Vec3(plate.v.normalized()) : Vec3(f.normalized());
+      plate.step(f - stiction_N * dir, dt);
+    }
+    if (out.finished) after_s += dt;
+  }
+  cw.end_repetition();
+  return plate.pose.p + cw.config().reference_point_plate;
+}
+
+}  // namespace
+
+TEST(CoWorker, PlacementClosesTheGapStictionLeavesAndStaysBounded) {
+  const double stiction_N = 9.0;  // about the plants' joint stiction at the plate (docs/simulation.md)
+  CoWorkerConfig cfg = default_config();
+  cfg.stiffness_Npm = 1000.0;
+  cfg.placement = false;
+  CoWorker spring;
+  CHECK(ok(spring.configure(cfg)));
+  double max_place = 0.0, max_force = 0.0;
+  const double gap_spring = (place_against_stiction(spring, stiction_N, max_place, max_force) - spring.goal_b()).norm();
+  DOUBLES_EQUAL(0.0, max_place, 0.0);
+  CHECK(gap_spring > 0.003);  // a pure spring stops short, up to F_c / K_h = 9 mm
+  CHECK(gap_spring <= stiction_N / cfg.stiffness_Npm + 1e-4);
+  cfg.placement = true;
+  CoWorker placing;
+  CHECK(ok(placing.configure(cfg)));
+  const double gap_placed = (place_against_stiction(placing, stiction_N, max_place, max_force) - placing.goal_b()).norm();
+  CHECK(gap_placed < 0.3 * gap_spring);
+  CHECK(gap_placed < 0.002);
+  CHECK(max_place <= cfg.placement_max_force_N * (1.0 + 1e-12));
+  CHECK(max_place > 0.0);
+  CHECK(max_force <= cfg.max_force_N * (1.0 + 1e-12));
+  // A sloppy person does not place.
+  cfg.sloppy = true;
+  CoWorker sloppy;
+  CHECK(ok(sloppy.configure(cfg)));
+  (void)place_against_stiction(sloppy, stiction_N, max_place, max_force);
+  DOUBLES_EQUAL(0.0, max_place, 0.0);
+  // Bad placement values are refused.
+  cfg.placement_max_force_N = -1.0;
+  CHECK(sloppy.configure(cfg) == Status::kInvalidArgument);
+}
+
 TEST(CoWorker, RejectsBadConfigurationAndKeepsThePrevious) {
   CoWorker cw;
   CHECK(ok(cw.configure(default_config())));

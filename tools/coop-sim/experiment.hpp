@@ -44,7 +44,7 @@ struct Scenario {
   std::string stiffness_mode = "force";
   double k_ao = 0.02;                   ///< k_a,o of (34) [N m]
   double eps = 1.0e-5;                  ///< epsilon of (34) [m^2]
-  double gamma1 = 0.45, gamma2 = 0.1, gamma3 = 0.02;  ///< (36)
+  double gamma1 = 0.4, gamma2 = 0.2, gamma3 = 0.02;  ///< (36), docs/adaptation.md
   double lambda = 15.0;                 ///< (38) [1/m]
   // --- the scene ---
   double friction_scale = 0.1;          ///< joint friction of the plant (JointExtras::friction_scale)

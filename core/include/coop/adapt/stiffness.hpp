@@ -23,8 +23,9 @@ struct StiffnessParams {
   Scalar eps = 1.0e-5;       ///< epsilon [m^2]: caps the across-path stiffness at k_a,o rho_max / eps = 2000 N/m
   Scalar s0 = 1.9e-4;        ///< s_0 [m^2]: initial covariance s_0 I gives k_a,o / (s_0 + eps) = 100 N/m
   Scalar v0 = 0.1;           ///< v_0 [m/s]: low/high speed threshold (paper)
-  Scalar gamma1 = 0.45;      ///< gamma_1: range of rho, rho in [gamma_2, gamma_2 + 2 gamma_1] = [0.1, 1]
-  Scalar gamma2 = 0.1;       ///< gamma_2: lower bound of rho (slow motion keeps 10 % of the stiffness)
+  Scalar gamma1 = 0.4;       ///< gamma_1: range of rho, rho in [gamma_2, gamma_2 + 2 gamma_1] = [0.2, 1]
+  Scalar gamma2 = 0.2;       ///< gamma_2: lower bound of rho (slow motion keeps 20 % of the stiffness,
+                             ///< docs/adaptation.md: the final placement is slow and must stay precise)
   Scalar gamma3 = 0.02;      ///< gamma_3 [m/s]: width of the tanh transition around v_0
   Scalar eps_v = 1.0e-3;     ///< path-frame suspension: |v| below this [m/s] keeps the frame
   Scalar eps_va = 1.0e-4;    ///< path-frame suspension: |v x a| below this [m^2/s^3] keeps the normal

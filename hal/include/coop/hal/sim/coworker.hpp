@@ -1,7 +1,8 @@
 // The simulated co-worker: a person holding the far side of the plate, guiding it along their intended
 // path (start, over the obstacle, down onto the rod) with a spring-damper hand, docs/simulation.md.
 //
-//   F_h = sat_Fmax( K_h (p_h - p) + D_h (v_h - v) )        applied at the hand's grip point on the plate
+//   F_h = sat_Fmax( K_h (p_h - p) + D_h (v_h - v) + F_place )   applied at the hand's grip point on the plate
+//   F_place = sat_Fplace( K_i integral (p_h - p) dt )  while the intention is near the goal (placement)
 //
 // p_h, v_h: the hand's intended position and velocity, from the intended path on the person's own clock
 // (minimum-jerk progress over the preferred duration; 1.5x or slower in the demonstration) plus a smooth
@@ -79,6 +80,18 @@ struct CoWorkerConfig {
   /// agree_force_N (0: no hesitation) to disagree_force_N (1: full); it only ever decreases.
   double agree_force_N = 4.0;
   double disagree_force_N = 15.0;
+  // --- placement (docs/simulation.md): at the goal the careful person looks at the hole and the rod, aims
+  // at the goal and keeps pushing until the hole is there: a slow integral of the hole's error, bounded, reset
+  // per repetition. It closes the gap a pure spring leaves against the joints' stiction (F_c / K_h).
+  bool placement = true;                  ///< the careful person places; off: a pure spring-damper hand
+  double placement_distance_m = 0.0;      ///< active once the intention is within this arc length of the goal
+                                          ///< (0: once it has arrived)
+  double placement_radius_m = 0.02;       ///< integrate only while the hole is this close to the aim (fine placement)
+  double placement_fade_s = 0.5;          ///< the aim moves from the deviated intention onto the goal in this time
+  double placement_gain_Npms = 2000.0;    ///< K_i [N/(m s)]: 5 mm of error builds 10 N in 1 s
+  double placement_max_force_N = 15.0;    ///< |K_i integral| <= this (the total still saturates at F_max)
+  /// A sloppy person (sloppy = true) does not do the careful final placement unless this is set.
+  bool sloppy_places = false;
 };
 
 /// Kind of a repetition: the slow demonstration (no deviation) or a cooperative repetition.
@@ -98,6 +111,7 @@ struct CoWorkerOutput {
   double pace = 1.0;                   ///< current pace factor (hold-back and waiting)
   double hesitation = 0.0;             ///< 0..1
   bool saturated = false;              ///< |F| was clipped at F_max
+  Vec3 placement_force_b = Vec3::Zero();  ///< the placement term inside force_b (before saturation) [N]
   bool finished = false;               ///< the intention has reached the goal (and stays there)
 };
 
@@ -176,6 +190,8 @@ class CoWorker {
   double hesitation_ = 0.0;
   double hold_force_sum_ = 0.0;    // integral of |F| over the hold-back region
   double hold_time_ = 0.0;
+  Vec3 placement_integral_ = Vec3::Zero();  // integral of the hole's error while placing [m s]
+  double placement_time_ = 0.0;             // time since the placement began [s]
 };
 
 }  // namespace coop::hal::sim
