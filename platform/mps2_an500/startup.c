@@ -4,6 +4,7 @@
  * Reset: enable the FPU (CPACR, before any floating-point instruction can run), copy .data from
  * flash, zero .buffers and .bss, paint the stack, enable the separate fault exceptions, run the
  * constructors (__libc_init_array; _init/_fini are defined here because -nostartfiles drops crti),
+ * (before .data: copy hot code to ITCM and hot data to DTCM when the board has them, set VTOR),
  * call main and end with its return value through semihosting (coop_platform_exit).
  * Faults: report the fault, the stacked PC/LR and the fault status registers over semihosting,
  * then exit with code 128 + exception number (HardFault: 131, MemManage 132, BusFault 133,
@@ -14,7 +15,11 @@
 #include "coop/platform/console.h"
 #include "semihosting.h"
 
+extern uint32_t __vectors_start[];
+extern uint32_t __itcm_start[], __itcm_end[], __itcm_load[];
 extern uint32_t __stack_start[], __stack_guard_end[], __stack_top[];
+extern uint32_t __dtcm_data_start[], __dtcm_data_end[], __dtcm_data_load[];
+extern uint32_t __dtcm_bss_start[], __dtcm_bss_end[];
 extern uint32_t __data_start[], __data_end[], __data_load[];
 extern uint32_t __buffers_start[], __buffers_end[];
 extern uint32_t __bss_start[], __bss_end[];
@@ -25,6 +30,7 @@ extern void __libc_init_array(void);
 #define COOP_STACK_PAINT 0x5AFEC0DEu
 
 /* System control block registers (ARMv7-M ARM, B3.2). */
+#define SCB_VTOR (*(volatile uint32_t*)0xE000ED08u)
 #define SCB_CPACR (*(volatile uint32_t*)0xE000ED88u)
 #define SCB_SHCSR (*(volatile uint32_t*)0xE000ED24u)
 #define SCB_CCR (*(volatile uint32_t*)0xE000ED14u)
@@ -53,9 +59,19 @@ void __cxa_pure_virtual(void) {
   coop_platform_exit(127);
 }
 
+/* Copy an initialised section from its load address, unless it runs where it was loaded (no TCM). */
+static void load_section(uint32_t* start, uint32_t* end, const uint32_t* load) {
+  if (start != load) memcpy(start, load, (size_t)((char*)end - (char*)start));
+}
+
 __attribute__((noreturn, used)) void coop_reset_continue(void) {
-  /* The FPU is on (Reset_Handler); memcpy/memset may use it. */
-  memcpy(__data_start, __data_load, (size_t)((char*)__data_end - (char*)__data_start));
+  /* The FPU is on (Reset_Handler); memcpy/memset may use it. Hot code into ITCM first (nothing placed
+   * there has run yet), then the initialised data, then zero the rest (linker/coop_sections.ld). */
+  load_section(__itcm_start, __itcm_end, __itcm_load);
+  __asm volatile("dsb\n\tisb" ::: "memory");
+  load_section(__dtcm_data_start, __dtcm_data_end, __dtcm_data_load);
+  memset(__dtcm_bss_start, 0, (size_t)((char*)__dtcm_bss_end - (char*)__dtcm_bss_start));
+  load_section(__data_start, __data_end, __data_load);
   memset(__buffers_start, 0, (size_t)((char*)__buffers_end - (char*)__buffers_start));
   memset(__bss_start, 0, (size_t)((char*)__bss_end - (char*)__bss_start));
 
@@ -66,6 +82,7 @@ __attribute__((noreturn, used)) void coop_reset_continue(void) {
 
   /* MemManage, BusFault and UsageFault report as themselves instead of escalating to HardFault;
    * integer division by zero traps. */
+  SCB_VTOR = (uint32_t)(uintptr_t)__vectors_start; /* 0 on the mps2-an500, 0x08000000 on an STM32H7 */
   SCB_SHCSR |= (1u << 16) | (1u << 17) | (1u << 18);
   SCB_CCR |= (1u << 4);
   __asm volatile("dsb\n\tisb" ::: "memory");
@@ -170,6 +187,9 @@ __attribute__((naked, noreturn)) void Fault_Handler(void) {
 
 typedef void (*coop_vector)(void);
 
+/* The cycle timer's interrupt (timer.c). */
+extern void SysTick_Handler(void);
+
 /* ARMv7-M vector table: initial SP, reset, 14 system exceptions, then the board's interrupts
  * (the AN500 wires 32 to the NVIC; none is used, so all of them report like a fault). */
 __attribute__((section(".vectors"), used)) const coop_vector coop_vector_table[16 + 32] = {
@@ -185,6 +205,6 @@ __attribute__((section(".vectors"), used)) const coop_vector coop_vector_table[1
     Fault_Handler,                        // 12: DebugMonitor
     0,                                    // 13: reserved
     Fault_Handler,                        // 14: PendSV
-    Fault_Handler,                        // 15: SysTick
+    SysTick_Handler,                      // 15: SysTick: the 1 kHz cycle timer (timer.c)
     [16 ... 47] = Fault_Handler,          // external interrupts
 };

@@ -39,3 +39,60 @@ add_test(NAME coop_board_heap_is_link_error
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target coop-heap-probe)
 set_tests_properties(coop_board_heap_is_link_error PROPERTIES TIMEOUT 120 LABELS board
   PASS_REGULAR_EXPRESSION "undefined reference to `_sbrk'")
+
+# ---- coop-board (issue 10): the whole controller on the board, timing, memory, host comparison ----------
+# The portable simulation HAL (model plant, co-worker, simulation robot port; no heap, core rules) is
+# built for the board too.
+if(NOT TARGET coop_hal)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/hal ${PROJECT_BINARY_DIR}/hal)
+endif()
+coop_add_board_image(coop-board
+  SOURCES coop_board/board_main.cpp coop_board/scenario.cpp
+  LIBS coop::hal coop::core)
+target_compile_options(coop-board PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(coop-board PRIVATE EIGEN_NO_MALLOC)
+# 24 KiB of stack (the budget for the peak is 16 KiB, plus the guard band and headroom that shows an
+# overrun of the budget instead of faulting): the rest of the 512 KiB goes to static data.
+target_link_options(coop-board PRIVATE -Wl,--defsym=COOP_STACK_SIZE=24576)
+
+add_test(NAME coop_board_coop_image_audit
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/audit/audit.sh --image ${CMAKE_NM} $<TARGET_FILE:coop-board>)
+set_tests_properties(coop_board_coop_image_audit PROPERTIES TIMEOUT 60 LABELS "board;audit")
+
+# Memory budget from the map file, the ELF's symbols and the run's painted-stack high-water mark.
+set(coop_board_out ${CMAKE_CURRENT_BINARY_DIR}/coop-board-run)
+set(coop_board_memory_args ${CMAKE_SIZE} ${CMAKE_NM} $<TARGET_FILE:coop-board>
+    $<TARGET_FILE_DIR:coop-board>/coop-board.map)
+
+if(COOP_BOARD_MEMORY_MAP STREQUAL "mps2_an500")
+  # Timing: run twice under QEMU -icount shift=0, identical instruction counts, worst ticks within the
+  # budgets of config.hpp (the image checks them; this checks it passed and both runs agree).
+  add_test(NAME coop_board_timing
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_timing.sh ${COOP_QEMU_SYSTEM_ARM} $<TARGET_FILE:coop-board>
+            ${coop_board_out})
+  set_tests_properties(coop_board_timing PROPERTIES TIMEOUT 900 LABELS board FIXTURES_SETUP coop_board_run)
+  add_test(NAME coop_board_memory
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_report.sh ${coop_board_memory_args} ${coop_board_out}/run1.txt)
+  set_tests_properties(coop_board_memory PROPERTIES TIMEOUT 60 LABELS board FIXTURES_REQUIRED coop_board_run)
+
+  # The same scenario on the host (same sources, the host compiler; an ExternalProject of this build).
+  include(ExternalProject)
+  find_program(COOP_HOST_CXX NAMES c++ g++ REQUIRED)
+  ExternalProject_Add(coop_board_host
+    SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/host
+    BINARY_DIR ${CMAKE_CURRENT_BINARY_DIR}/host
+    CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DCOOP_ROOT=${PROJECT_SOURCE_DIR} -DCMAKE_CXX_COMPILER=${COOP_HOST_CXX}
+               -DCMAKE_DISABLE_FIND_PACKAGE_mujoco=ON
+    BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> --target coop-board-host --parallel 2
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON
+    USES_TERMINAL_BUILD ON)
+  add_test(NAME coop_board_matches_host
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_host_board.sh
+            ${CMAKE_CURRENT_BINARY_DIR}/host/coop-board-host ${coop_board_out}/run1.txt)
+  set_tests_properties(coop_board_matches_host PROPERTIES TIMEOUT 300 LABELS board FIXTURES_REQUIRED coop_board_run)
+else()
+  # A memory map QEMU cannot run (stm32h7): link and check the static budgets only.
+  add_test(NAME coop_board_memory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_report.sh ${coop_board_memory_args} -)
+  set_tests_properties(coop_board_memory PROPERTIES TIMEOUT 60 LABELS board)
+endif()

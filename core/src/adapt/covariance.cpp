@@ -45,7 +45,7 @@ Mat3 CovarianceModel::at(const RbfBasis<config::kCovarianceKernels>& basis, Scal
 }
 
 Mat3 CovarianceModel::at_grid(const PhaseTable& table, std::size_t k) const noexcept {
-  const CovarianceCoeffs c = weights.transpose() * table.rows[k];
+  const CovarianceCoeffs c = weights.transpose() * table.row(k);
   return covariance_from_coeffs(c);
 }
 

@@ -203,10 +203,11 @@ void DmpEncoder::accumulate(std::size_t i) noexcept {
 }
 
 Status DmpEncoder::solve() noexcept {
-  NormalMatrix A = A_;
-  const Scalar lambda = kRidge * A.trace() / Scalar(kDmpShapeKernels);
-  A.diagonal().array() += lambda;
-  Eigen::LLT<NormalMatrix> llt(A);
+  // Factorised in the encoder's own workspace (llt_, llt_nu_): a 25 x 25 matrix and its factor as locals
+  // took 14 kB of the board's 16 KiB stack budget (issue 10).
+  const Scalar lambda = kRidge * A_.trace() / Scalar(kDmpShapeKernels);
+  llt_.compute(A_ + lambda * NormalMatrix::Identity());
+  const Eigen::LLT<NormalMatrix>& llt = llt_;
   if (llt.info() != Eigen::Success) return Status::kSingular;
   // Column by column: Eigen's matrix right-hand-side solve compiles in a heap fallback for its workspace.
   for (int c = 0; c < 3; ++c) {
@@ -214,11 +215,9 @@ Status DmpEncoder::solve() noexcept {
     result_.w_o.col(c) = llt.solve(b_o_.col(c));
   }
   if (phase_ != nullptr) {
-    SpeedMatrix An = A_nu_;
-    An.diagonal().array() += kRidge * An.trace() / Scalar(kDmpSpeedKernels);
-    Eigen::LLT<SpeedMatrix> llt_nu(An);
-    if (llt_nu.info() != Eigen::Success) return Status::kSingular;
-    result_.v = llt_nu.solve(b_nu_);
+    llt_nu_.compute(A_nu_ + (kRidge * A_nu_.trace() / Scalar(kDmpSpeedKernels)) * SpeedMatrix::Identity());
+    if (llt_nu_.info() != Eigen::Success) return Status::kSingular;
+    result_.v = llt_nu_.solve(b_nu_);
   } else {
     result_.v.setZero();  // demonstration: nu = 1
   }

@@ -31,7 +31,13 @@ inline constexpr Scalar kCovarianceFloor = 1e-10;
 /// c -> Sigma = L L^T (always symmetric positive definite for finite c).
 [[nodiscard]] Mat3 covariance_from_coeffs(const CovarianceCoeffs& c) noexcept;
 
-using PhaseTable = RbfTable<config::kCovarianceKernels, config::kPhaseBins>;
+/// The covariance fit's basis table, stored in float (issue 10: 50 kB instead of 100 kB of the board's
+/// 512 KiB static-RAM budget). phi in [0, 1] rounded to float errs by <= 6e-8; the fit is exact for the
+/// rounded basis it is fitted and evaluated with on the grid (A and the right-hand side use the same rows),
+/// and evaluating at an arbitrary phase with the exact basis (CovarianceModel::at) differs from the grid
+/// by ~1e-7 relative: far below the repetition-to-repetition variance the covariance describes.
+using PhaseTableStorage = float;
+using PhaseTable = RbfTable<config::kCovarianceKernels, config::kPhaseBins, PhaseTableStorage>;
 using CovarianceWeights = Eigen::Matrix<Scalar, int(config::kCovarianceKernels), 6>;
 
 /// Sigma(x) from RBF weights.
@@ -47,17 +53,20 @@ struct CovarianceModel {
 };
 
 /// Least squares on the fixed phase grid for K kernels: factorise once, then fit any number of outputs.
-template <std::size_t K, std::size_t Bins, int Outputs>
+template <std::size_t K, std::size_t Bins, int Outputs, typename Storage = PhaseTableStorage>
 class FixedGridFit {
  public:
-  using Table = RbfTable<K, Bins>;
+  using Table = RbfTable<K, Bins, Storage>;
   using Weights = Eigen::Matrix<Scalar, int(K), Outputs>;
   using Row = Eigen::Matrix<Scalar, 1, Outputs>;
 
   /// Build and factorise A = sum phi phi^T + ridge I (ridge = 1e-10 trace(A) / K). Not for the tick.
   [[nodiscard]] Status prepare(const Table& table) noexcept {
     Eigen::Matrix<Scalar, int(K), int(K)> A = Eigen::Matrix<Scalar, int(K), int(K)>::Zero();
-    for (std::size_t k = 0; k < Bins; ++k) A.noalias() += table.rows[k] * table.rows[k].transpose();
+    for (std::size_t k = 0; k < Bins; ++k) {
+      const typename Table::Vector phi = table.row(k);
+      A.noalias() += phi * phi.transpose();
+    }
     A.diagonal().array() += Scalar(1e-10) * A.trace() / Scalar(K);
     llt_.compute(A);
     prepared_ = (llt_.info() == Eigen::Success);
@@ -67,7 +76,8 @@ class FixedGridFit {
 
   /// Add the target y_k of grid point k to the right-hand side sum phi(x_k) y_k^T (caller-owned).
   static void add(const Table& table, std::size_t k, const Row& y, Weights& rhs) noexcept {
-    rhs.noalias() += table.rows[k] * y;
+    const typename Table::Vector phi = table.row(k);
+    rhs.noalias() += phi * y;
   }
   /// Solve A w = rhs (bounded: two K x K triangular solves).
   [[nodiscard]] Status solve(const Weights& rhs, Weights& w) const noexcept {

@@ -13,6 +13,8 @@
 //   at a boundary: if (enc.done()) (void)enc.install(active_skill);
 #pragma once
 
+#include <Eigen/Cholesky>
+
 #include <cstddef>
 #include <cstdint>
 
@@ -109,6 +111,8 @@ class DmpEncoder {
   Scalar ds_ = 0;  ///< phase mode: nominal time between grid points
 
   CartesianDmp result_;  ///< the separate skill buffer (gains, tau, goal, start filled at begin)
+  Eigen::LLT<NormalMatrix> llt_;     ///< solve()'s factor, kept here rather than on the stack (issue 10)
+  Eigen::LLT<SpeedMatrix> llt_nu_;
   Node window_[3];
   NormalMatrix A_ = NormalMatrix::Zero();
   DmpShapeWeights b_p_ = DmpShapeWeights::Zero();

@@ -72,25 +72,31 @@ struct RbfBasis {
 };
 
 /// Normalised basis values on the fixed adaptation phase grid, computed once (never on the tick):
-/// row k holds phi(x_k). Static storage of Bins x K scalars.
-template <std::size_t K, std::size_t Bins>
+/// row k holds phi(x_k). Static storage of Bins x K values of type Storage (Scalar by default; the
+/// covariance fit stores float, coop/adapt/covariance.hpp). row(k) gives the row as Scalars.
+template <std::size_t K, std::size_t Bins, typename Storage = Scalar>
 struct RbfTable {
   static_assert(Bins >= 2, "the phase grid needs at least two points");
   using Basis = RbfBasis<K>;
   using Vector = typename Basis::Vector;
+  using StoredVector = Eigen::Matrix<Storage, int(K), 1>;
 
-  std::array<Vector, Bins> rows;
+  std::array<StoredVector, Bins> rows;
   std::array<Scalar, Bins> phase;
 
   void build(const Basis& basis, Scalar alpha_x) noexcept {
     for (std::size_t k = 0; k < Bins; ++k) {
       phase[k] = phase_grid_point(k, Bins, alpha_x);
-      basis.normalised(phase[k], rows[k]);
+      Vector phi;
+      basis.normalised(phase[k], phi);
+      rows[k] = phi.template cast<Storage>();
     }
   }
 
+  /// Row k as Scalars (a no-op view when Storage = Scalar).
+  [[nodiscard]] auto row(std::size_t k) const noexcept { return rows[k].template cast<Scalar>(); }
   /// sum(w phi) at grid point k.
-  [[nodiscard]] Scalar evaluate(const Vector& weights, std::size_t k) const noexcept { return weights.dot(rows[k]); }
+  [[nodiscard]] Scalar evaluate(const Vector& weights, std::size_t k) const noexcept { return weights.dot(row(k)); }
 };
 
 }  // namespace coop

@@ -1,0 +1,218 @@
+// coop-board: the whole controller of Algorithm 1 on the Cortex-M7 board (mps2-an500 under QEMU), driven by
+// a 1 kHz SysTick interrupt, against the model-based plant and the scripted co-worker (scenario.hpp), in
+// static memory. Reports over semihosting:
+//   - the trace lines of the scenario (compared with the host by compare_host_board.sh),
+//   - per tick the executed instructions of Controller::tick (QEMU -icount shift=0: a SysTick count is 40
+//     instructions), as median / worst / worst position, separately for control ticks and for ticks that
+//     carry an encoding or re-encoding slice (ControllerOutput::work_samples > 0), checked against the
+//     budgets of config.hpp; a checksum of every tick's count (identical runs give identical checksums),
+//   - the whole cycle (simulated robot and person included) against the 1 ms period, overruns,
+//   - the painted-stack high-water mark and the guard band.
+// Ends with "coop-board: PASS" and exit code 0, or FAIL and 1 (a fault exits with 128 + n).
+#include <cstdint>
+
+#include "coop/config.hpp"
+#include "coop/platform/board.h"
+#include "coop/platform/console.h"
+#include "coop/platform/text.hpp"
+#include "scenario.hpp"
+
+namespace {
+
+using coop::platform::Text;
+
+/// QEMU -icount shift=0: 1 instruction = 1 ns of virtual time; SysTick counts the 25 MHz core clock.
+constexpr std::uint32_t kInstructionsPerCount = 1000000000u / COOP_BOARD_CORE_CLOCK_HZ;
+/// Histogram bins of one count each: exact medians up to kBins counts (kBins x 40 = 82k instructions;
+/// longer ticks are counted apart, and the worst is kept exactly).
+constexpr std::uint32_t kBins = 2048;
+
+/// Statistics of one class of ticks, in SysTick counts.
+struct TickStats {
+  const char* name;
+  std::uint32_t shift;  // histogram bin = counts >> shift
+  std::uint16_t histogram[kBins];
+  std::uint32_t n;
+  std::uint32_t overflow;  // ticks beyond the histogram
+  std::uint32_t worst;
+  std::uint32_t worst_tick;
+  std::uint8_t worst_state;
+  std::uint64_t sum;
+
+  void add(std::uint32_t counts, std::uint32_t tick, coop::ControllerState state) noexcept {
+    const std::uint32_t bin = counts >> shift;
+    if (bin < kBins) {
+      if (histogram[bin] < 0xFFFFu) ++histogram[bin];
+    } else {
+      ++overflow;
+    }
+    ++n;
+    sum += counts;
+    if (counts > worst || n == 1) {
+      worst = counts;
+      worst_tick = tick;
+      worst_state = static_cast<std::uint8_t>(state);
+    }
+  }
+  /// Lower median in counts, to the bin width (kBins << shift when it lies beyond the histogram).
+  [[nodiscard]] std::uint32_t median() const noexcept {
+    const std::uint32_t half = (n + 1) / 2;
+    std::uint32_t seen = 0;
+    for (std::uint32_t b = 0; b < kBins; ++b) {
+      seen += histogram[b];
+      if (seen >= half) return b << shift;
+    }
+    return kBins << shift;
+  }
+};
+
+TickStats g_control COOP_DTCM_BSS(coop_board_control_stats);
+TickStats g_encode COOP_DTCM_BSS(coop_board_encode_stats);
+/// Worst control tick per controller state (counts) and where.
+constexpr std::size_t kStates = 8;
+std::uint32_t g_state_worst[kStates] COOP_DTCM_BSS(coop_board_state_worst);
+std::uint32_t g_state_worst_tick[kStates] COOP_DTCM_BSS(coop_board_state_worst_tick);
+std::uint32_t g_state_ticks[kStates] COOP_DTCM_BSS(coop_board_state_ticks);
+std::uint32_t g_cycle_worst COOP_DTCM_BSS(coop_board_cycle_worst);
+std::uint32_t g_cycle_worst_tick COOP_DTCM_BSS(coop_board_cycle_worst_tick);
+std::uint32_t g_overruns COOP_DTCM_BSS(coop_board_overruns);
+std::uint32_t g_checksum COOP_DTCM_BSS(coop_board_checksum);
+
+void fnv1a(std::uint32_t v) noexcept {
+  if (g_checksum == 0) g_checksum = 2166136261u;
+  for (int i = 0; i < 4; ++i) {
+    g_checksum ^= (v >> (8 * i)) & 0xFFu;
+    g_checksum *= 16777619u;
+  }
+}
+
+extern "C" std::uint32_t __stack_start[];
+
+/// Print the stack high-water mark of the step just done, then paint the stack again below the current
+/// frame so the next step is measured on its own (start-up only).
+void stack_probe(const char* step) {
+  Text<128> line;
+  line << "memory stack " << step << ' ' << static_cast<unsigned long>(coop_platform_stack_used()) << " bytes\n";
+  line.flush();
+  std::uint32_t* sp;
+  __asm volatile("mov %0, sp" : "=r"(sp));
+  for (volatile std::uint32_t* p = __stack_start; p < sp - 64; ++p) *p = 0x5AFEC0DEu;
+}
+
+bool report(const TickStats& s, std::uint32_t budget_instructions) {
+  Text<512> line;
+  const std::uint32_t median = s.median();
+  const bool ok = s.n > 0 && std::uint64_t(s.worst) * kInstructionsPerCount <= budget_instructions;
+  line << "timing " << s.name << ": ticks " << static_cast<unsigned long>(s.n) << ", median "
+       << static_cast<unsigned long>(median * kInstructionsPerCount) << " instructions (+-"
+       << static_cast<unsigned long>((1u << s.shift) * kInstructionsPerCount) << "), mean "
+       << static_cast<unsigned long>(s.n ? s.sum * kInstructionsPerCount / s.n : 0) << ", worst "
+       << static_cast<unsigned long>(s.worst * kInstructionsPerCount) << " at tick "
+       << static_cast<unsigned long>(s.worst_tick) << " ("
+       << coop::to_string(static_cast<coop::ControllerState>(s.worst_state)) << "), budget "
+       << static_cast<unsigned long>(budget_instructions) << ": " << (ok ? "PASS" : "FAIL") << '\n';
+  line.flush();
+  return ok;
+}
+
+}  // namespace
+
+int main() {
+  g_control.name = "control tick";
+  g_control.shift = 0;  // bins of 40 instructions up to 82k
+  g_encode.name = "re-encoding tick";
+  g_encode.shift = 3;   // bins of 320 instructions up to 655k
+  Text<256> line;
+  line << "coop-board: Algorithm 1 on the model plant with the scripted co-worker, 1 kHz SysTick loop, "
+       << static_cast<unsigned long>(kInstructionsPerCount) << " instructions per SysTick count\n";
+  line.flush();
+
+  coop::board::Scenario& sc = coop::board::scenario();
+  stack_probe("start-up");
+  if (!sc.init(stack_probe)) return 1;
+  if (coop_board_timer_start(static_cast<std::uint32_t>(coop::config::kControlRate_Hz)) != 0) {
+    coop_platform_write("coop-board: FAIL: timer\n");
+    return 1;
+  }
+  bool running = true;
+  coop::ControllerState state_before = coop::ControllerState::kIdle;
+  (void)coop_board_wait_next_period();  // align to the first period
+  while (running) {
+    const std::uint64_t t0 = coop_board_timer_now();
+    sc.sense();
+    const std::uint64_t t1 = coop_board_timer_now();
+    sc.control();
+    const std::uint64_t t2 = coop_board_timer_now();
+    const std::uint32_t tick = sc.ticks();
+    running = sc.actuate();
+    const std::uint64_t t3 = coop_board_timer_now();
+
+    const auto control = static_cast<std::uint32_t>(t2 - t1);
+    const coop::ControllerOutput& out = sc.output();
+    // A re-encoding tick: one that carried a slice of (re-)encoding work, or began in Encoding or Adapting
+    // (their last tick solves and swaps the new skill in without counting samples).
+    const bool reencoding = out.work_samples > 0 || state_before == coop::ControllerState::kEncoding ||
+                            state_before == coop::ControllerState::kAdapting;
+    state_before = out.state;
+    (reencoding ? g_encode : g_control).add(control, tick, out.state);
+    if (reencoding) {
+      line << "slice " << static_cast<unsigned long>(tick) << ' ' << coop::to_string(out.state) << " work "
+           << static_cast<unsigned long>(out.work_samples) << " instructions "
+           << static_cast<unsigned long>(control * kInstructionsPerCount) << '\n';
+      line.flush();
+    } else {
+      const auto st = static_cast<std::size_t>(out.state) % kStates;
+      ++g_state_ticks[st];
+      if (control > g_state_worst[st]) {
+        g_state_worst[st] = control;
+        g_state_worst_tick[st] = tick;
+      }
+    }
+    fnv1a(control);
+    const auto cycle = static_cast<std::uint32_t>(t3 - t0);
+    if (cycle > g_cycle_worst) {
+      g_cycle_worst = cycle;
+      g_cycle_worst_tick = tick;
+    }
+    if (running) {
+      const std::uint32_t began = coop_board_wait_next_period();
+      if (began > 1) g_overruns += began - 1;
+    }
+  }
+  coop_board_timer_stop();
+  line << "memory stack after the run " << static_cast<unsigned long>(coop_platform_stack_used()) << " bytes\n";
+  line.flush();
+
+  bool ok = !sc.failed() && sc.finish();
+  ok = report(g_control, coop::config::kBoardControlTickBudget_instructions) && ok;
+  ok = report(g_encode, coop::config::kBoardEncodeTickBudget_instructions) && ok;
+  for (std::size_t st = 0; st < kStates; ++st) {
+    if (g_state_ticks[st] == 0) continue;
+    line << "timing control tick in " << coop::to_string(static_cast<coop::ControllerState>(st)) << ": ticks "
+         << static_cast<unsigned long>(g_state_ticks[st]) << ", worst "
+         << static_cast<unsigned long>(g_state_worst[st] * kInstructionsPerCount) << " at tick "
+         << static_cast<unsigned long>(g_state_worst_tick[st]) << '\n';
+    line.flush();
+  }
+  const std::uint32_t period = coop_board_timer_counts_per_period();
+  line << "timing checksum " << static_cast<unsigned long>(g_checksum) << " over "
+       << static_cast<unsigned long>(g_control.n + g_encode.n) << " ticks\n";
+  line.flush();
+  line << "timing cycle (simulated robot and person included): worst "
+       << static_cast<unsigned long>(g_cycle_worst * kInstructionsPerCount) << " instructions at tick "
+       << static_cast<unsigned long>(g_cycle_worst_tick) << " of a " << static_cast<unsigned long>(period * kInstructionsPerCount)
+       << "-instruction period, overruns " << static_cast<unsigned long>(g_overruns) << '\n';
+  line.flush();
+  ok = ok && g_overruns == 0;
+
+  const std::size_t used = coop_platform_stack_used();
+  const bool guard_ok = !coop_platform_stack_guard_touched();
+  line << "memory stack peak " << static_cast<unsigned long>(used) << " of "
+       << static_cast<unsigned long>(coop_platform_stack_size()) << " bytes, guard band "
+       << (guard_ok ? "intact" : "WRITTEN") << '\n';
+  line.flush();
+  ok = ok && guard_ok;
+  line << "coop-board: " << (ok ? "PASS" : "FAIL") << '\n';
+  line.flush();
+  return ok ? 0 : 1;
+}
