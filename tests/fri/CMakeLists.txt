@@ -4,9 +4,13 @@ if(NOT TARGET coop_hal_fri)
 endif()
 coop_add_test(coop_test_fri_codec SOURCES test_fri_codec.cpp LIBS coop::hal_fri)
 if(TARGET coop_fri_krc)
-  coop_add_test(coop_test_fri_port SOURCES test_fri_port.cpp LIBS coop_fri_krc)
-endif()
-if(TARGET coop_fri_krc)
-  # real sockets on 127.0.0.1 (ephemeral ports), the KRC paced at 1 kHz on a thread: ~15 s
-  coop_add_test(coop_test_fri_loopback SOURCES test_fri_loopback.cpp LIBS coop_fri_krc TIMEOUT 120)
+  # lock-step against the emulated KRC (simulated time; slow only in the sanitizer build)
+  coop_add_test(coop_test_fri_port SOURCES test_fri_port.cpp LIBS coop_fri_krc TIMEOUT 900)
+  coop_add_test(coop_test_fri_loss SOURCES test_fri_loss.cpp LIBS coop_fri_krc TIMEOUT 900)
+  # Real sockets on 127.0.0.1 (ephemeral ports), the KRC paced at 1 kHz on a thread, ~10 s. Real time
+  # needs an optimized build: the Debug + sanitizer build cannot keep a 1 ms cycle, so it has no such test.
+  string(TOUPPER "${CMAKE_BUILD_TYPE}" _fri_build_type)
+  if(NOT COOP_SANITIZERS AND _fri_build_type MATCHES "^(RELEASE|RELWITHDEBINFO|MINSIZEREL)$")
+    coop_add_test(coop_test_fri_loopback SOURCES test_fri_loopback.cpp LIBS coop_fri_krc TIMEOUT 120)
+  endif()
 endif()
