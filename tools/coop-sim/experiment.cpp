@@ -55,7 +55,7 @@ const char* const kScenarioKeys[] = {
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "K_rp", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "k_ao", "eps",
     "gamma1", "gamma2", "gamma3", "lambda", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
-    "coworker_max_force_N", "coworker_grip"};
+    "coworker_max_force_N", "coworker_grip", "coworker_placement"};
 
 }  // namespace
 
@@ -89,7 +89,7 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "coworker_stiffness_Npm", s.coworker_stiffness_Npm, error) &&
       take(j, "coworker_damping_Nspm", s.coworker_damping_Nspm, error) &&
       take(j, "coworker_max_force_N", s.coworker_max_force_N, error) &&
-      take(j, "coworker_grip", s.coworker_grip, error);
+      take(j, "coworker_grip", s.coworker_grip, error) && take(j, "coworker_placement", s.coworker_placement, error);
   if (!ok_all) return false;
   if (s.plant != "mujoco" && s.plant != "model") {
     error = "plant must be \"mujoco\" or \"model\"";
@@ -154,7 +154,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"coworker_stiffness_Npm", s.coworker_stiffness_Npm},
                         {"coworker_damping_Nspm", s.coworker_damping_Nspm},
                         {"coworker_max_force_N", s.coworker_max_force_N},
-                        {"coworker_grip", s.coworker_grip}};
+                        {"coworker_grip", s.coworker_grip},
+                        {"coworker_placement", s.coworker_placement}};
 }
 
 nlohmann::json summary_json(const ExperimentResult& r) {
@@ -395,6 +396,7 @@ CoWorkerConfig coworker_config(const Scenario& sc, const SceneParams& scene, con
   cfg.damping_Nspm = sc.coworker_damping_Nspm;
   cfg.max_force_N = sc.coworker_max_force_N;
   cfg.sloppy = sc.sloppy;
+  cfg.placement = sc.coworker_placement;
   if (sc.coworker_grip == "centre") cfg.grip_point_plate = Vec3::Zero();
   return cfg;
 }

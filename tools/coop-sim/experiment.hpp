@@ -57,6 +57,9 @@ struct Scenario {
   /// Where the person's force acts: "centre" (the plate frame's origin: the person's wrist keeps the plate
   /// level, docs/experiment.md) or "edge" (hal/sim's grip point, the middle of the far edge, force only).
   std::string coworker_grip = "centre";
+  /// The careful person places the plate at the rod (hal/sim CoWorkerConfig::placement, docs/simulation.md);
+  /// false: a pure spring-damper hand (the behaviour before the placement existed).
+  bool coworker_placement = true;
   // --- timing of a repetition ---
   double dwell_s = 1.0;                 ///< the person keeps guiding this long after the robot stopped [s]
   double max_repetition_s = 60.0;       ///< a repetition longer than this is an error
