@@ -37,6 +37,8 @@ Status DmpEncoder::start_common(const DmpGains& gains, std::size_t count, std::s
   b_o_.setZero();
   A_nu_.setZero();
   b_nu_.setZero();
+  nu_seen_min_ = Scalar(1);
+  nu_seen_max_ = Scalar(1);
   return Status::kOk;
 }
 
@@ -199,6 +201,8 @@ void DmpEncoder::accumulate(std::size_t i) noexcept {
     result_.speed_basis.normalised(c.x, phi_m);
     A_nu_.noalias() += phi_m * phi_m.transpose();
     b_nu_.noalias() += phi_m * (c.nu - Scalar(1));
+    if (c.nu < nu_seen_min_) nu_seen_min_ = c.nu;
+    if (c.nu > nu_seen_max_) nu_seen_max_ = c.nu;
   }
 }
 
@@ -218,6 +222,10 @@ Status DmpEncoder::solve() noexcept {
     llt_nu_.compute(A_nu_ + (kRidge * A_nu_.trace() / Scalar(kDmpSpeedKernels)) * SpeedMatrix::Identity());
     if (llt_nu_.info() != Eigen::Success) return Status::kSingular;
     result_.v = llt_nu_.solve(b_nu_);
+    // Least squares can ring past a steep change of the sampled nu (a person holding back hard) and give
+    // weights with 1 + v_j <= 0. The normalised basis makes nu(x) a convex combination of 1 + v_j, so
+    // clamping every weight into the sampled range keeps nu(x) inside it, and positive.
+    result_.v = result_.v.cwiseMax(nu_seen_min_ - Scalar(1)).cwiseMin(nu_seen_max_ - Scalar(1));
   } else {
     result_.v.setZero();  // demonstration: nu = 1
   }

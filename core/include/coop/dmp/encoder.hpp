@@ -119,6 +119,8 @@ class DmpEncoder {
   DmpShapeWeights b_o_ = DmpShapeWeights::Zero();
   SpeedMatrix A_nu_ = SpeedMatrix::Zero();
   DmpSpeedWeights b_nu_ = DmpSpeedWeights::Zero();
+  Scalar nu_seen_min_ = 1;  ///< range of the sampled nu (phase mode): the fitted weights are kept inside it
+  Scalar nu_seen_max_ = 1;
 };
 
 }  // namespace coop
