@@ -5,6 +5,7 @@
  *   DTCM  tightly coupled data memory: the main stack (lowest, with a painted guard band) and hot data
  *         (.dtcm_data initialised from CODE, .dtcm_bss zeroed)
  *   SRAM  general RAM: .data, the large static work buffers (.buffers) and .bss
+ *   SIMRAM where a test image's simulated world goes (.sim)
  * A board without TCMs aliases ITCM to CODE and DTCM to SRAM (mps2_an500.ld): the layout stays the same and
  * the reset handler's copies become no-ops (load address = run address).
  *
@@ -20,7 +21,7 @@
  *
  * Symbols for the reset handler (platform/mps2_an500/startup.c): __vectors_start, __itcm_{start,end,load},
  * __stack_{start,guard_end,top}, __dtcm_data_{start,end,load}, __dtcm_bss_{start,end},
- * __data_{start,end,load}, __buffers_{start,end}, __bss_{start,end}.
+ * __data_{start,end,load}, __buffers_{start,end}, __sim_{start,end}, __bss_{start,end}.
  */
 ENTRY(Reset_Handler)
 
@@ -39,7 +40,9 @@ SECTIONS
 
   .text :
   {
-    *(.text .text.* .gnu.linkonce.t.*)
+    /* everything but the hot code below (.itcm_text: ld gives an input section to the first rule matching it) */
+    EXCLUDE_FILE(*libcoop_core.a:impedance.cpp.o* *libcoop_core.a:bimanual_task_space.cpp.o*
+                 *libcoop_core.a:algorithms.cpp.o*) *(.text .text.* .gnu.linkonce.t.*)
     *(.glue_7) *(.glue_7t) *(.vfp11_veneer) *(.v4_bx)
     KEEP(*(.init))
     KEEP(*(.fini))
@@ -137,15 +140,20 @@ SECTIONS
   {
     __buffers_start = .;
     *(.bss.coop_buffers .bss.coop_buffers.*)
-    /* The simulated world of a test image (model plant, co-worker: COOP_SIM_OBJECT in tests/board), kept
-     * apart so the memory report can tell the firmware's RAM from the stand-in for the robot and person. */
-    . = ALIGN(16);
-    __sim_start = .;
-    *(.bss.coop_sim .bss.coop_sim.*)
-    __sim_end = .;
     . = ALIGN(16);
     __buffers_end = .;
   } > SRAM
+
+  /* The simulated world of a test image (model plant, co-worker: COOP_SIM_OBJECT in tests/board), kept
+   * apart so the memory report can tell the firmware's RAM from the stand-in for the robot and person;
+   * region SIMRAM (mps2-an500: the RAM; STM32H7: the D2 SRAM). Zeroed at reset. */
+  .sim (NOLOAD) : ALIGN(16)
+  {
+    __sim_start = .;
+    *(.bss.coop_sim .bss.coop_sim.*)
+    . = ALIGN(16);
+    __sim_end = .;
+  } > SIMRAM
 
   .bss (NOLOAD) : ALIGN(8)
   {

@@ -22,6 +22,7 @@ extern uint32_t __dtcm_data_start[], __dtcm_data_end[], __dtcm_data_load[];
 extern uint32_t __dtcm_bss_start[], __dtcm_bss_end[];
 extern uint32_t __data_start[], __data_end[], __data_load[];
 extern uint32_t __buffers_start[], __buffers_end[];
+extern uint32_t __sim_start[], __sim_end[];
 extern uint32_t __bss_start[], __bss_end[];
 
 extern int main(void);
@@ -73,6 +74,7 @@ __attribute__((noreturn, used)) void coop_reset_continue(void) {
   memset(__dtcm_bss_start, 0, (size_t)((char*)__dtcm_bss_end - (char*)__dtcm_bss_start));
   load_section(__data_start, __data_end, __data_load);
   memset(__buffers_start, 0, (size_t)((char*)__buffers_end - (char*)__buffers_start));
+  memset(__sim_start, 0, (size_t)((char*)__sim_end - (char*)__sim_start));
   memset(__bss_start, 0, (size_t)((char*)__bss_end - (char*)__bss_start));
 
   /* Paint the unused stack below the current frame, for the high-water mark and the guard band. */

@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Runs the coop-board image twice under QEMU with -icount shift=0 (deterministic: virtual time advances
-# 1 ns per executed instruction, so the SysTick counts the image reads are instruction counts) and checks
+# Runs the coop-board image twice under QEMU with -icount shift=0,sleep=off (deterministic: virtual time
+# advances 1 ns per executed instruction, so the SysTick counts the image reads are instruction counts) and
+# checks the points below. sleep=off matters: with QEMU's default sleep=on, virtual time also advances with
+# the host's real time while the guest waits in WFI, and that warp can land while the next tick already
+# runs: one tick then reads a whole period (1M instructions) too long, at a different tick in every run
+# (seen: tick 3684 in one run, 13574 in another). sleep=off jumps straight to the next timer deadline.
 #  - both runs end with exit code 0 and "coop-board: PASS" (the image checks its worst ticks against the
 #    budgets of config.hpp, no overrun of the 1 ms period, the stack guard band, the skill store),
 #  - the timing lines (median, worst, worst position per class, the checksum of every tick's count) are
@@ -12,10 +16,10 @@ mkdir -p "$outdir"
 limit=600
 for run in 1 2; do
   out="$outdir/run$run.txt"
-  echo "check_timing.sh: run $run: $qemu -M mps2-an500 -nographic -semihosting -icount shift=0 -kernel $image"
+  echo "check_timing.sh: run $run: $qemu -M mps2-an500 -nographic -semihosting -icount shift=0,sleep=off -kernel $image"
   start=$(date +%s)
   timeout --kill-after=5 "$limit" "$qemu" -M mps2-an500 -nographic -monitor none -serial none -semihosting \
-    -icount shift=0 -kernel "$image" </dev/null >"$out" 2>&1
+    -icount shift=0,sleep=off -kernel "$image" </dev/null >"$out" 2>&1
   rc=$?
   echo "check_timing.sh: run $run ended with exit code $rc after $(( $(date +%s) - start )) s"
   grep -E '^(phase|timing|memory|coop-board)' "$out"

@@ -25,13 +25,10 @@ while read -r name size; do sec[$name]=$size; done < <(awk '
 s() { echo "${sec[$1]:-0}"; }
 flash=$(( $(s .vectors) + $(s .text) + $(s .rodata) + $(s .ARM.extab) + $(s .ARM.exidx) + $(s .preinit_array) \
         + $(s .init_array) + $(s .fini_array) + $(s .itcm_text) + $(s .dtcm_data) + $(s .data) ))
-ram=$(( $(s .stack) + $(s .dtcm_data) + $(s .dtcm_bss) + $(s .data) + $(s .buffers) + $(s .bss) ))
-# The simulated world of a test image (model plant, co-worker: __sim_start..__sim_end inside .buffers) is
-# a stand-in for the robot and the person, not firmware: it is reported, and left out of the budget.
-sim_start=$("$nm_tool" "$elf" | awk '$3=="__sim_start"{print $1}')
-sim_end=$("$nm_tool" "$elf" | awk '$3=="__sim_end"{print $1}')
-sim=0
-[ -n "$sim_start" ] && [ -n "$sim_end" ] && sim=$(( 16#$sim_end - 16#$sim_start ))
+ram=$(( $(s .stack) + $(s .dtcm_data) + $(s .dtcm_bss) + $(s .data) + $(s .buffers) + $(s .sim) + $(s .bss) ))
+# The simulated world of a test image (model plant, co-worker: output section .sim) is a stand-in for the
+# robot and the person, not firmware: it is reported, and left out of the budget.
+sim=$(s .sim)
 firmware=$(( ram - sim ))
 # Cross-check with size(1) on the ELF.
 elf_bss=$("$size_tool" -A -d "$elf" | awk '$1==".bss"{print $2}')
@@ -43,11 +40,11 @@ hexfn='function hex(h,   i, v, c) { v = 0; h = tolower(h); sub(/^0x/, "", h)
 kib() { awk -v b="$1" 'BEGIN { printf "%.1f KiB", b / 1024 }'; }
 echo "memory of $(basename "$elf") (map file $(basename "$map")):"
 printf '  %-12s %9s\n' section bytes
-for name in .vectors .text .rodata .ARM.exidx .init_array .itcm_text .stack .dtcm_data .dtcm_bss .data .buffers .bss; do
+for name in .vectors .text .rodata .ARM.exidx .init_array .itcm_text .stack .dtcm_data .dtcm_bss .data .buffers .sim .bss; do
   printf '  %-12s %9d\n' "$name" "$(s $name)"
 done
 echo "  flash      $flash bytes ($(kib $flash)), budget $(kib $flash_budget)"
-echo "  RAM of the image $ram bytes ($(kib $ram)) = stack reserve $(s .stack) + DTCM $(( $(s .dtcm_data) + $(s .dtcm_bss) )) + .data $(s .data) + .buffers $(s .buffers) + .bss $(s .bss); no heap"
+echo "  RAM of the image $ram bytes ($(kib $ram)) = stack reserve $(s .stack) + DTCM $(( $(s .dtcm_data) + $(s .dtcm_bss) )) + .data $(s .data) + .buffers $(s .buffers) + .sim $(s .sim) + .bss $(s .bss); no heap"
 echo "    of which the simulated world (model plant, co-worker) $sim bytes ($(kib $sim))"
 echo "  static RAM of the firmware $firmware bytes ($(kib $firmware)) (stack reserve included), budget $(kib $ram_budget)"
 echo "  largest static objects (RAM):"
