@@ -29,9 +29,10 @@ struct Rig {
 };
 
 // A big object (static storage in firmware; on the heap in this test to keep the stack small).
-std::unique_ptr<Rig> make_rig() {
+std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false) {
   std::unique_ptr<Rig> r(new Rig);
   ControllerParams p;
+  p.track_orientation_variance = track_orientation_variance;
   CHECK(ok(r->controller.init(r->plant.model, p)));
   (void)r->tick();
   r->start = r->plant.x.p_a;
@@ -195,4 +196,26 @@ TEST(Controller, NonFiniteMeasurementFaultsWithSafeTorques) {
   (void)r->tick();
   CHECK(ok(r->controller.clear_fault()));
   CHECK(r->controller.state() == ControllerState::kIdle);
+}
+
+TEST(Controller, OrientationVarianceAdaptsTheRotationalStiffnessWhenEnabled) {
+  for (bool track : {false, true}) {
+    auto r = make_rig(track);
+    demonstrate(*r);
+    go_back(*r);
+    (void)cooperate(*r, [](Rig&) { return Vec3(Vec3::Zero()); });  // no deviation: Sigma_o shrinks
+    go_back(*r);
+    double max_kaq = 0;
+    (void)cooperate(*r, [&](Rig& rr) {
+      max_kaq = std::max(max_kaq, rr.out.K_aq.maxCoeff());
+      return Vec3(Vec3::Zero());
+    });
+    const double k0 = r->controller.params().gains.K_aq.maxCoeff();
+    if (track) {
+      CHECK(max_kaq > 1.3 * k0);  // (1 - zeta) Sigma_o: the factor rises above 1 where moving
+      CHECK(max_kaq <= r->controller.params().orientation_max_factor * k0 + 1e-9);
+    } else {
+      DOUBLES_EQUAL(k0, max_kaq, 1e-12);  // off by default: the configured gain
+    }
+  }
 }

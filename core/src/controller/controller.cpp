@@ -28,6 +28,10 @@ Status validate(const ControllerParams& p) noexcept {
   }
   if (!(p.dmp.alpha_z > 0) || !(p.dmp.beta_z > 0) || !(p.dmp.alpha_x > 0)) return Status::kInvalidArgument;
   if (!(p.control.dt > 0)) return Status::kInvalidArgument;
+  if (!(p.orientation_s0 > 0) || !(p.orientation_eps > 0) || !(p.orientation_max_factor > 0) ||
+      !(p.orientation_factor_rate > 0)) {
+    return Status::kInvalidArgument;
+  }
   return Status::kOk;
 }
 
@@ -95,6 +99,7 @@ Status Controller::start_repetition() noexcept {
   sampler_.reset(params_.dmp.alpha_x);
   reset(speed_);
   reset(stiffness_, params_.stiffness);
+  rotation_factor_.setOnes();
   p_al_prev_ = ts_.x.p_a;
   t_prev_ = stiffness_.frame.R_bp.col(2);
   adapt_failed_ = false;
@@ -233,7 +238,7 @@ Status Controller::encode_slice(std::size_t& work) noexcept {
   if (!ok(i)) return i;
   encoder_.cancel();
   candidate_.position_covariance.set_constant(params_.stiffness.s0);  // Algorithm 1, line 2
-  candidate_.orientation_covariance.set_constant(params_.stiffness.s0);
+  candidate_.orientation_covariance.set_constant(params_.orientation_s0);
   candidate_.repetitions = 0;
   encode_stage_ = EncodeStage::kDone;
   return Status::kOk;
@@ -392,6 +397,19 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
       }
       gains_.K_ap = stiffness_.K_ap;
       gains_.D_ap = stiffness_.D_ap;
+      if (params_.track_orientation_variance) {
+        // The rotational analogue of (34)-(36), diagonal in tau_b, from Sigma_o(x) of the skill.
+        const Mat3 Sigma_o = skill_.orientation_covariance.at(cov_basis_, out_abs_.x);
+        const Scalar max_step = params_.orientation_factor_rate * dt;
+        for (int i = 0; i < 3; ++i) {
+          Scalar target = stiffness_.rho * (params_.orientation_s0 + params_.orientation_eps) /
+                          (std::fmax(Sigma_o(i, i), Scalar(0)) + params_.orientation_eps);
+          target = std::fmin(target, params_.orientation_max_factor);
+          rotation_factor_[i] += std::fmax(-max_step, std::fmin(max_step, target - rotation_factor_[i]));
+        }
+        gains_.K_aq = params_.gains.K_aq.cwiseProduct(rotation_factor_);
+        gains_.D_aq = Scalar(2) * gains_.K_aq.cwiseSqrt();  // (37)
+      }
       reference_from_dmps();
       p_al_prev_ = out_abs_.p;
       t_prev_ = stiffness_.frame.R_bp.col(2);
@@ -436,9 +454,12 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
           reference_.relative.a.setZero();
           reference_.relative.w.setZero();
           reference_.relative.w_dot.setZero();
+          const Vec3 K_aq = gains_.K_aq, D_aq = gains_.D_aq;
           initial_gains(gains_);
           gains_.K_ap = stiffness_.K_ap;  // keep the gains the motion ended with: no step
           gains_.D_ap = stiffness_.D_ap;
+          gains_.K_aq = K_aq;
+          gains_.D_aq = D_aq;
           set_state(ControllerState::kReady);
         }
       }
@@ -467,6 +488,7 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
   out.R_bp = stiffness_.frame.R_bp;
   out.K_ap = gains_.K_ap;
   out.k_path = (out.R_bp.transpose() * out.K_ap * out.R_bp).diagonal();
+  out.K_aq = gains_.K_aq;
   out.reference = reference_;
   out.last_error = last_error_;
   return out.status;

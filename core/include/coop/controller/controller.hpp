@@ -51,7 +51,14 @@ struct ControllerParams {
   SpeedParams speed;               ///< (38)
   DmpGains dmp;                    ///< alpha_z, beta_z, alpha_x
   Scalar zeta = 0.4;               ///< learning factor of (30)-(32), paper: 0.4
-  bool track_orientation_variance = false;  ///< beyond the paper: Sigma_o (off by default)
+  /// Beyond the paper (off by default): track the orientation variance Sigma_o (3x3, tangent space, tau_b)
+  /// across repetitions like (31) and adapt the rotational stiffness the same way as (34)-(36):
+  /// K_aq,i = K_aq,0,i * clamp(rho (s0_o + eps_o) / (Sigma_o,ii + eps_o), 0, max_factor), rate-limited.
+  bool track_orientation_variance = false;
+  Scalar orientation_s0 = 1e-2;          ///< [rad^2]: initial Sigma_o = s0_o I (a spread of ~6 deg)
+  Scalar orientation_eps = 5e-4;         ///< [rad^2]: caps the factor at (s0_o + eps_o) / eps_o = 21
+  Scalar orientation_max_factor = 10.0;  ///< largest multiple of the configured K_aq
+  Scalar orientation_factor_rate = 5.0;  ///< [1/s]: rate limit of the factor
   bool adapt_speed = true;         ///< (38) on
   /// During the demonstration the absolute task is free (zero stiffness, this damping [1/s or Ns/m]) while
   /// the relative task keeps the grip at its K_rp, K_rq.
@@ -79,6 +86,7 @@ struct ControllerOutput {
   Mat3 R_bp = Mat3::Identity();              ///< path frame [n b t] in tau_b
   Mat3 K_ap = Mat3::Identity();              ///< absolute positional stiffness in tau_b
   Vec3 k_path = Vec3::Zero();                ///< diagonal of R_bp^T K_ap R_bp: (k_n, k_b, k_t)
+  Vec3 K_aq = Vec3::Zero();                  ///< absolute rotational stiffness (diagonal, tau_b)
   BimanualReference reference;               ///< desired absolute and relative motion
   TaskSpaceLog task;                         ///< measured task state and errors
   std::size_t work_samples = 0;              ///< re-encoding samples/grid points processed this tick
@@ -177,6 +185,7 @@ class Controller {
   CovarianceFit cov_fit_{};
   RbfBasis<config::kCovarianceKernels> cov_basis_ = RbfBasis<config::kCovarianceKernels>::make(config::kAlphaX);
   Vec3 p_al_prev_ = Vec3::Zero();
+  Vec3 rotation_factor_ = Vec3::Ones();  // orientation-variance stiffness factor (track_orientation_variance)
   Vec3 t_prev_ = Vec3::UnitZ();
 
   // holding and returning
