@@ -348,7 +348,7 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
     case ControllerState::kEncoding: {
       const Status e = encode_slice(out.work_samples);
       if (ok(e)) {
-        skill_ = candidate_;  // both DMPs fitted and valid: the new skill
+        skill_ = candidate_;  // both DMPs fitted and valid: the next skill
         has_skill_ = true;
         hold_here();
         set_state(ControllerState::kReady);

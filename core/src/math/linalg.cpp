@@ -45,7 +45,7 @@ bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar ep
   if (!(van >= eps_va)) {
     // Straight motion: the normal is undefined, so n and b are kept (suspended) but the tangent
     // follows v, so the direction of motion always gets the along-path stiffness. The kept n is
-    // re-orthogonalised against the new t (parallel transport); exactly the old frame on a line.
+    // re-orthogonalised against the current t (parallel transport); exactly the old frame on a line.
     if (!frame.has_frame) {
       frame.R_bp = frame_from_tangent(t);
       frame.has_frame = true;
@@ -57,7 +57,7 @@ bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar ep
       if (n.norm() > Scalar(0.5)) {
         n.normalize();
         b = t.cross(n);
-      } else {  // n nearly along the new tangent: transport b instead
+      } else {  // n nearly along the current tangent: transport b instead
         b = (b_old - b_old.dot(t) * t).normalized();
         n = b.cross(t);
       }

@@ -8,7 +8,7 @@
 //   nu_l+1(x_k)   = the nu used at that phase, (38)
 // Optionally (off by default; beyond the paper) the orientation covariance
 //   Sigma_o,l+1(x_k) = (1 - zeta) Sigma_o,l(x_k) + zeta omega omega^T.
-// The new covariances are fitted to RBF weights on the fixed grid (covariance.hpp). The trajectory samples are
+// The updated covariances are fitted to RBF weights on the fixed grid (covariance.hpp). The trajectory samples are
 // left on the grid for the SS-DMP phase-sample encoder.
 #pragma once
 

@@ -18,7 +18,7 @@ namespace coop {
 ///
 /// Suspension (paper, after (33)): when |v| < eps_v the frame is not updated at all and the previous
 /// one is kept. When |v x a| < eps_va (straight motion) the normal is undefined: n and b are kept
-/// (re-orthogonalised to the new tangent), while t = v/|v| still follows the motion; on a straight
+/// (re-orthogonalised to the current tangent), while t = v/|v| still follows the motion; on a straight
 /// line this is exactly the previous frame. Before the first valid frame:
 ///  - if |v| >= eps_v but the motion is straight, t = v/|v| and n, b complete it deterministically
 ///    (b = t x e, e the base axis least aligned with t, normalised; n = b x t);

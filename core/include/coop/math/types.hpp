@@ -1,4 +1,4 @@
-// Fixed-size linear-algebra types of the core. Nothing dynamic: Eigen::Dynamic never appears in core/.
+// Fixed-size linear-algebra types of the core. Nothing dynamic: no dynamic-size Eigen type appears in core/.
 #pragma once
 
 #include <Eigen/Core>
