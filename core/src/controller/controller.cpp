@@ -93,14 +93,14 @@ Status Controller::start_repetition() noexcept {
   if (!has_skill_) return Status::kNotReady;
   running_abs_ = skill_.absolute;
   running_rel_ = skill_.relative;
-  Status s = dmp_start_from(running_abs_, ts_.x.p_a, ts_.x.q_a, dmp_abs_);
-  if (ok(s)) s = dmp_start_from(running_rel_, ts_.x.p_r, ts_.x.q_r, dmp_rel_);
+  Status s = dmp_start_from(running_abs_, x_.p_a, x_.q_a, dmp_abs_);
+  if (ok(s)) s = dmp_start_from(running_rel_, x_.p_r, x_.q_r, dmp_rel_);
   if (!ok(s)) return s;
   sampler_.reset(params_.dmp.alpha_x);
   reset(speed_);
   reset(stiffness_, params_.stiffness);
   rotation_factor_.setOnes();
-  p_al_prev_ = ts_.x.p_a;
+  p_al_prev_ = x_.p_a;
   t_prev_ = stiffness_.frame.R_bp.col(2);
   adapt_failed_ = false;
   set_state(ControllerState::kCooperating);
@@ -111,8 +111,8 @@ Status Controller::start_return() noexcept {
   if (state_ != ControllerState::kReady) return Status::kWrongState;
   if (!has_skill_) return Status::kNotReady;
   return_from_ = reference_;
-  return_from_.absolute.p = ts_.x.p_a;
-  return_from_.absolute.q = ts_.x.q_a;
+  return_from_.absolute.p = x_.p_a;
+  return_from_.absolute.q = x_.q_a;
   return_to_ = BimanualReference{};
   return_to_.absolute.p = skill_.absolute.p0;
   return_to_.absolute.q = skill_.absolute.q0;
@@ -173,10 +173,10 @@ void Controller::fault(Status why) noexcept {
 
 void Controller::hold_here() noexcept {
   reference_ = BimanualReference{};
-  reference_.absolute.p = ts_.x.p_a;
-  reference_.absolute.q = ts_.x.q_a;
-  reference_.relative.p = ts_.x.p_r;
-  reference_.relative.q = ts_.x.q_r;
+  reference_.absolute.p = x_.p_a;
+  reference_.absolute.q = x_.q_a;
+  reference_.relative.p = x_.p_r;
+  reference_.relative.q = x_.q_r;
   initial_gains(gains_);
 }
 
@@ -296,8 +296,9 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
   Status s = (in.q.allFinite() && in.qd.allFinite()) ? Status::kOk : Status::kNonFinite;
   std::array<ArmKinDyn, config::kArms> arms;
   if (ok(s)) s = compute_bimanual_tick(model_, model_data_, in.q, in.qd, arms);
-  TaskSpaceState ts;
-  if (ok(s)) s = compute_task_space(arms[0], arms[1], in.qd, ts);
+  // The measured task coordinates (11)-(17); the law computes the Jacobians and velocities itself.
+  TaskCoordinates x_measured;
+  if (ok(s)) s = compute_task_coordinates(arms[0].tcp, arms[1].tcp, x_measured, params_.control.q_r_nominal);
   if (!ok(s)) {
     if (state_ != ControllerState::kFaulted) fault(s);
     ControlOutput co;
@@ -310,7 +311,7 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
     return out.status;
   }
   arms_ = arms;
-  ts_ = ts;
+  x_ = x_measured;
   have_measurement_ = true;
 
   // 2. the state's reference and gains
@@ -328,7 +329,7 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
       {
         const Quat q_hold = reference_.absolute.q;  // set by hold_here() in start_demonstration()
         reference_.absolute = TaskReference{};
-        reference_.absolute.p = ts_.x.p_a;
+        reference_.absolute.p = x_.p_a;
         reference_.absolute.q = q_hold;
       }
       gains_.K_ap.setZero();
@@ -336,8 +337,8 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
       gains_.K_aq = params_.gains.K_aq;
       gains_.D_aq = params_.gains.D_aq;
       if (demo_tick_ % config::kDemoDecimation == 0) {
-        const Status a = demo_abs_.push(demo_time_, ts_.x.p_a, ts_.x.q_a);
-        const Status r = demo_rel_.push(demo_time_, ts_.x.p_r, ts_.x.q_r);
+        const Status a = demo_abs_.push(demo_time_, x_.p_a, x_.q_a);
+        const Status r = demo_rel_.push(demo_time_, x_.p_r, x_.q_r);
         if (!ok(a)) last_error_ = a;
         else if (!ok(r)) last_error_ = r;
       }
@@ -376,7 +377,7 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
       Scalar nu = nu_l;
       if (state_ == ControllerState::kCooperating && params_.adapt_speed) {
         Status ss = Status::kOk;
-        nu = update_speed(speed_, params_.speed, t_prev_, p_al_prev_, ts_.x.p_a, nu_l, dt, ss);
+        nu = update_speed(speed_, params_.speed, t_prev_, p_al_prev_, x_.p_a, nu_l, dt, ss);
         if (!ok(ss)) nu = nu_l;
       } else if (state_ == ControllerState::kAdapting) {
         nu = speed_.nu;  // the repetition's last nu, held while the motion finishes
@@ -419,8 +420,8 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
         tick_sample.x = out_abs_.x;
         tick_sample.p_l = out_abs_.p;
         tick_sample.q_l = out_abs_.q;
-        tick_sample.p_m = ts_.x.p_a;
-        tick_sample.q_m = same_hemisphere(ts_.x.q_a, out_abs_.q);
+        tick_sample.p_m = x_.p_a;
+        tick_sample.q_m = same_hemisphere(x_.q_a, out_abs_.q);
         tick_sample.nu = out_abs_.nu;
         const Status a = sampler_.add(tick_sample);
         if (!ok(a)) last_error_ = a;

@@ -156,7 +156,7 @@ class Controller {
 
   // the measured state of the last tick
   std::array<ArmKinDyn, config::kArms> arms_{};
-  TaskSpaceState ts_{};
+  TaskCoordinates x_{};  // measured absolute and relative pose of the last tick
   bool have_measurement_ = false;
 
   // skills: the active one, a candidate being built, the running copies of the DMPs
