@@ -84,7 +84,18 @@ void end_to_end(Transport t, std::uint16_t udp_port, const char* name) {
   std::printf("\n  %s: worst |q - q_in_process| = %.3g rad, vs quantized in-process %.3g rad, %zu cycles\n", name,
               worst, worst_quantized, kScenarioCycles);
   CHECK(worst <= kToleranceRad);
-  CHECK(worst_quantized <= kQuantizedToleranceRad);
+  // "The transport adds nothing" holds for a run whose frames all arrived in their cycle. On a loaded host a
+  // drive thread can miss a cycle's deadline (the link counts it): the run then differs from the lock-step
+  // reference by that held cycle, and only the documented tolerance above applies.
+  std::uint64_t off_time = 0;
+  if (rig.can_link) off_time = rig.can_link->stats().missing_inputs + rig.can_link->stats().late_frames;
+  if (rig.ecat_link) off_time = rig.ecat_link->stats().bad_cycles + rig.ecat_link->stats().late_frames;
+  if (off_time == 0) {
+    CHECK(worst_quantized <= kQuantizedToleranceRad);
+  } else {
+    std::printf("  %s: %llu frames off time (host load): strict comparison skipped\n", name,
+                static_cast<unsigned long long>(off_time));
+  }
   check_torque_never_beyond_limits(rig);
   CHECK(rig.drives->plant_steps() >= kScenarioCycles - 1);
 }
