@@ -7,3 +7,8 @@ if(TARGET coop_experiment)
     target_compile_definitions(coop_test_experiment PRIVATE COOP_EXPERIMENT_SHORT)
   endif()
 endif()
+
+# coop-sim over every transport against its simulated far side (docs/experiment.md, "Transports").
+if(TARGET coop_experiment)
+  coop_add_test(coop_test_experiment_transports SOURCES test_transports.cpp LIBS coop_experiment TIMEOUT 1800)
+endif()

@@ -7,9 +7,12 @@ if(NOT nlohmann_json_FOUND)
   return()
 endif()
 
-add_library(coop_experiment STATIC experiment.cpp)
+add_library(coop_experiment STATIC experiment.cpp transports.cpp)
 target_include_directories(coop_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_experiment PUBLIC coop::core coop::hal coop::platform_posix nlohmann_json::nlohmann_json)
+# The transports (transports.hpp): the emulated KRC (tools/fri-robot-sim) and the simulated drives
+# (tools/cia402-drive-sim); both are host targets defined in sibling folders (names resolve at generation).
+target_link_libraries(coop_experiment PUBLIC coop_fri_krc coop_cia402_drive_sim)
 if(TARGET coop_hal_mujoco)
   target_link_libraries(coop_experiment PUBLIC coop::hal_mujoco)
   target_compile_definitions(coop_experiment PUBLIC COOP_SIM_HAVE_MUJOCO)

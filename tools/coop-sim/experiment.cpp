@@ -17,6 +17,7 @@
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "coop/math/quaternion.hpp"
 #include "coop/platform/posix/periodic_clock.hpp"
+#include "transports.hpp"
 #ifdef COOP_SIM_HAVE_MUJOCO
 #include "coop/hal/sim/mujoco_plant.hpp"
 #endif
@@ -51,7 +52,7 @@ bool take(const nlohmann::json& j, const char* key, T& out, std::string& error) 
 }
 
 const char* const kScenarioKeys[] = {
-    "plant", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check",
+    "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check",
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "K_rp", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "k_ao", "eps",
     "gamma1", "gamma2", "gamma3", "lambda", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
@@ -73,7 +74,7 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
   }
   Scenario s = scenario;
   const bool ok_all =
-      take(j, "plant", s.plant, error) && take(j, "seed", s.seed, error) && take(j, "repetitions", s.repetitions, error) &&
+      take(j, "plant", s.plant, error) && take(j, "transport", s.transport, error) && take(j, "seed", s.seed, error) && take(j, "repetitions", s.repetitions, error) &&
       take(j, "max_relearn_repetitions", s.max_relearn_repetitions, error) &&
       take(j, "displacement_y_m", s.displacement_y_m, error) && take(j, "sloppy", s.sloppy, error) &&
       take(j, "sloppy_check", s.sloppy_check, error) && take(j, "realtime", s.realtime, error) &&
@@ -93,6 +94,10 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
   if (!ok_all) return false;
   if (s.plant != "mujoco" && s.plant != "model") {
     error = "plant must be \"mujoco\" or \"model\"";
+    return false;
+  }
+  if (!is_transport_name(s.transport)) {
+    error = "transport must be one of sim, fri, can-fd, can-classic, ethercat-udp, ethercat-raw";
     return false;
   }
   if (s.stiffness_mode != "acceleration" && s.stiffness_mode != "force") {
@@ -125,6 +130,7 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
 
 nlohmann::json scenario_to_json(const Scenario& s) {
   return nlohmann::json{{"plant", s.plant},
+                        {"transport", s.transport},
                         {"seed", s.seed},
                         {"repetitions", s.repetitions},
                         {"max_relearn_repetitions", s.max_relearn_repetitions},
@@ -218,7 +224,8 @@ struct Rig {
 #endif
   std::unique_ptr<hal::sim::ModelPlant> model_plant;
   Plant* plant = nullptr;
-  std::unique_ptr<hal::sim::SimRobotPort> port;
+  std::unique_ptr<Transport> transport;
+  hal::RobotPort* port = nullptr;
   posix::PeriodicClock clock;
   std::unique_ptr<Controller> ctrl;
   ControllerOutput out;
@@ -226,6 +233,7 @@ struct Rig {
   hal::RobotCommand cmd;
   CoWorkerOutput cw_out;
   double t = 0;  // simulated time [s]
+  bool commanding = false;  // the port has applied the controller's torque since the start-up
   std::string error;
 };
 
@@ -248,7 +256,13 @@ Vec3 skill_goal_hole(const Rig& r, const Skill& skill) {
 /// One control period: the person's force (from `cw` when given), the controller, the plant.
 bool tick(Rig& r, CoWorker* cw, const Vec3* carry_force = nullptr) {
   if (!ok(r.port->read(r.rs))) {
-    r.error = "robot port read failed";
+    const std::string why = r.transport->fault();
+    r.error = "robot port read failed" + (why.empty() ? std::string() : ": " + why);
+    return false;
+  }
+  if (r.commanding && !r.rs.commanding()) {  // the transport stopped applying the controller's torque
+    const std::string why = r.transport->fault();
+    r.error = "the robot port stopped commanding" + (why.empty() ? std::string() : ": " + why);
     return false;
   }
   PlateForce force;
@@ -276,7 +290,8 @@ bool tick(Rig& r, CoWorker* cw, const Vec3* carry_force = nullptr) {
   }
   r.cmd.tau = r.out.tau;
   const Status w = r.port->write(r.cmd);
-  if (!(ok(w) || w == Status::kSaturated)) {
+  // kNotReady: the transport's start-up (FRI monitor mode, CiA 402 bring-up) does not apply torque yet
+  if (!(ok(w) || w == Status::kSaturated || (w == Status::kNotReady && !r.commanding))) {
     r.error = std::string("robot port write: ") + to_string(w);
     return false;
   }
@@ -603,17 +618,32 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
   Vec14 q_home;
   q_home << r.scene.model.q_home[0], r.scene.model.q_home[1];
   if (!ok(r.plant->reset(q_home))) return fail("plant reset failed");
-  hal::sim::SimPortConfig port_cfg;
+  hal::CyclePacer* pacer = nullptr;
   if (sc.realtime) {
     (void)posix::enter_real_time({});
     if (!ok(r.clock.start(1'000'000))) return fail("real-time clock failed to start");
-    port_cfg.pacer = &r.clock;
+    pacer = &r.clock;
   }
-  r.port = std::make_unique<hal::sim::SimRobotPort>(*r.plant, port_cfg);
+  {
+    std::string why;
+    r.transport = make_transport(sc.transport, *r.plant, r.scene, pacer, why);
+    if (!r.transport) return fail("transport " + sc.transport + ": " + why);
+  }
+  r.port = &r.transport->port();
+  result.transport = sc.transport;
   r.ctrl = std::make_unique<Controller>();
   const ControllerParams params = controller_params(sc);
   if (!ok(r.ctrl->init(r.scene.model, params))) return fail("controller init refused the parameters");
   result.initial_stiffness_Npm = params.stiffness.k_ao / (params.stiffness.s0 + params.stiffness.eps);
+  // Start-up: the transport's own (FRI: monitor, quality, command; CiA 402: enable the drives in order),
+  // then idle with gravity compensation; the plant is held until the port commands.
+  int startup_ticks = 0;
+  for (; startup_ticks < 10000 && !r.rs.commanding(); ++startup_ticks) {
+    if (!tick(r, nullptr)) return fail("");
+  }
+  if (!r.rs.commanding()) return fail("transport " + sc.transport + " did not reach commanding within 10 s: " + r.transport->fault());
+  r.commanding = true;
+  if (sc.transport != "sim") say("transport " + sc.transport + ": commanding after " + std::to_string(startup_ticks) + " cycles");
   for (int i = 0; i < 200; ++i) {  // idle: gravity compensation, first measurements
     if (!tick(r, nullptr)) return fail("");
   }
@@ -695,12 +725,16 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
                   1e3 * e_learned, 1e3 * e_initial);
     say(b);
   }
+  result.transport_stats = r.transport->stats();
   result.simulated_s = r.t;
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (sc.write_files) {
     std::ofstream f(fs::path(sc.output_dir) / "summary.json");
     f << summary_json(result).dump(2) << "\n";
     if (!f.good()) return fail("writing summary.json failed");
+    std::ofstream t(fs::path(sc.output_dir) / "transport.json");
+    t << result.transport_stats.dump(2) << "\n";
+    if (!t.good()) return fail("writing transport.json failed");
   }
   return true;
 }

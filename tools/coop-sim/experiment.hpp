@@ -24,6 +24,11 @@ namespace coop::experiment {
 /// Everything a run is made of. Defaults: the paper's section V (docs/experiment.md).
 struct Scenario {
   std::string plant = "mujoco";         ///< "mujoco" | "model"
+  /// The robot port between the controller and the plant (transports.hpp, docs/experiment.md): "sim" (in
+  /// process), "fri" (FRI over loopback UDP against the emulated KRC), "can-fd", "can-classic" (CANopen over
+  /// socketpairs), "ethercat-udp", "ethercat-raw" (EtherCAT-style frames; raw needs CAP_NET_RAW), each
+  /// against the simulated CiA 402 drives.
+  std::string transport = "sim";
   std::uint64_t seed = 1;               ///< co-worker deviations (per repetition)
   int repetitions = 8;                  ///< cooperative repetitions before the displacement
   int max_relearn_repetitions = 8;      ///< after the displacement: until relearned, at most this many
@@ -95,6 +100,8 @@ struct ExperimentResult {
   std::optional<int> relearn_repetitions;  ///< none: never relearned
   std::optional<double> sloppy_final_error_learned_m;
   std::optional<double> sloppy_final_error_unlearned_m;
+  std::string transport;                   ///< the transport the run went over
+  nlohmann::json transport_stats;          ///< its counters at the end (transport.json)
   double simulated_s = 0;                  ///< simulated time of the whole run
   double wall_s = 0;                       ///< wall time of the whole run
   std::string error;                       ///< empty when the run completed

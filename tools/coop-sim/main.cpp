@@ -16,6 +16,9 @@ void usage() {
       "coop-sim: the paper's experiment (Nemec et al. 2016, section V) in simulation\n"
       "usage: coop-sim [--scenario FILE.json] [options]   (options override the file)\n"
       "  --plant mujoco|model     simulated robot (default mujoco)\n"
+      "  --transport T            robot port: sim (in process, default), fri (FRI over loopback UDP against\n"
+      "                           the emulated KRC), can-fd, can-classic (CANopen), ethercat-udp, ethercat-raw\n"
+      "                           (EtherCAT-style), each against the simulated CiA 402 drives\n"
       "  --seed N                 co-worker deviations (default 1)\n"
       "  --repetitions N          cooperative repetitions before the displacement (default 8)\n"
       "  --relearn-max N          at most N repetitions after the displacement (default 8)\n"
@@ -75,6 +78,8 @@ int main(int argc, char** argv) {
         ++i;
       } else if (a == "--plant") {
         overrides["plant"] = value("mujoco|model");
+      } else if (a == "--transport") {
+        overrides["transport"] = value("sim|fri|can-fd|can-classic|ethercat-udp|ethercat-raw");
       } else if (a == "--seed") {
         overrides["seed"] = std::stoull(value("a number"));
       } else if (a == "--repetitions") {
@@ -110,8 +115,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!quiet) {
-    std::printf("coop-sim: plant %s, seed %llu, %d repetitions, rod displacement %+.3f m, output %s\n", sc.plant.c_str(),
-                static_cast<unsigned long long>(sc.seed), sc.repetitions, sc.displacement_y_m,
+    std::printf("coop-sim: plant %s, transport %s, seed %llu, %d repetitions, rod displacement %+.3f m, output %s\n", sc.plant.c_str(),
+                sc.transport.c_str(), static_cast<unsigned long long>(sc.seed), sc.repetitions, sc.displacement_y_m,
                 sc.write_files ? sc.output_dir.c_str() : "(none)");
     std::fflush(stdout);
   }

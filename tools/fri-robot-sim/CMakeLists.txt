@@ -5,7 +5,7 @@ if(NOT TARGET coop_hal_fri)
   add_subdirectory(${PROJECT_SOURCE_DIR}/hal/fri ${PROJECT_BINARY_DIR}/hal/fri)
 endif()
 
-add_library(coop_fri_krc STATIC krc_emulator.cpp krc_udp.cpp)
+add_library(coop_fri_krc STATIC krc_emulator.cpp krc_udp.cpp stepped_udp_transport.cpp)
 target_include_directories(coop_fri_krc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_fri_krc PUBLIC coop::hal_fri coop::hal_fri_posix coop::hal)
 target_compile_options(coop_fri_krc PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)

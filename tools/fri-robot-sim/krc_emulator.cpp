@@ -86,7 +86,10 @@ void KrcEmulator::on_command(std::size_t a, const std::uint8_t* data, std::size_
     if (std::fabs(add) > config_.tau_max(Eigen::Index(7 * a) + jj) || std::fabs(pos) > config_.q_max(jj) ||
         c.cmd.jnt_stiffness[j] < 0.0f || c.cmd.jnt_damping[j] < 0.0f)
       ++arm.stats.limit_violations;
-    if (std::fabs(pos - q(jj)) > config_.max_position_offset_rad &&
+    // the remote echoes the measured position, clipped to the software limits (a joint pushed past its
+    // limit by the plant's soft stop is not a jump of the command)
+    const double q_echo = std::fmin(std::fmax(q(jj), -config_.q_max(jj)), config_.q_max(jj));
+    if (std::fabs(pos - q_echo) > config_.max_position_offset_rad &&
         (c.cmd.jnt_stiffness[j] > 0.0f || arm.state == FriState::kCommand))
       ++arm.stats.position_jumps;
   }
@@ -223,6 +226,7 @@ Status KrcEmulator::tick(double now_s) noexcept {
     const Vec7 qd = after.qd.segment<7>(Eigen::Index(7 * a));
     Status k = compute_arm_tick(model_[a], data_[a], q, qd, kd[a]);
     if (!ok(k)) return k;
+    if ((q.cwiseAbs() - config_.q_max).maxCoeff() > 0.0) ++arm_[a].stats.joint_limit_cycles;
     build_measurement(a, kd[a], scratch_);
     std::uint8_t bytes[kMeasurementSize];
     std::size_t n = 0;

@@ -79,7 +79,11 @@ struct KrcArmStats {
   std::uint64_t cmd_applied = 0;    ///< answers applied in COMMAND
   std::uint64_t cmd_missing = 0;    ///< cycles without an on-time answer (the missCounter)
   std::uint64_t limit_violations = 0;  ///< addJntTrq beyond tau_max or position beyond q_max
-  std::uint64_t position_jumps = 0;    ///< commanded position further than max_position_offset_rad
+  std::uint64_t position_jumps = 0;    ///< commanded position further than max_position_offset_rad from
+                                       ///< the measured one (clipped to q_max)
+  /// Cycles in which a measured joint was beyond q_max (the plant's soft stop gives way a little; a real
+  /// KRC would stop the arm at its software limit here).
+  std::uint64_t joint_limit_cycles = 0;
   std::uint64_t starts = 0, stops = 0;  ///< friStart / friStop
   std::uint64_t commanding_cycles = 0;  ///< cycles in COMMAND
   double max_abs_add_trq = 0.0;         ///< largest |addJntTrq| received [Nm]

@@ -42,6 +42,12 @@ class KrcUdpDriver {
   void close() noexcept;
   /// Run up to `cycles` cycles (or until *stop becomes true), paced at the emulator's cycle.
   [[nodiscard]] Status run(KrcEmulator& krc, std::uint64_t cycles, const std::atomic<bool>* stop) noexcept;
+  /// One step's pieces, for drivers that give the emulator their own time (stepped_udp_transport.hpp):
+  /// wait up to timeout_ns (real time) for a command datagram, then hand every arrived one to the
+  /// emulator with time now_s. Returns how many were taken.
+  std::size_t take_commands(KrcEmulator& krc, double now_s, std::uint64_t timeout_ns) noexcept;
+  /// Send every datagram the emulator has due; sent[arm] counts the ones sent per arm.
+  void send_due(KrcEmulator& krc, std::size_t sent[2]) noexcept;
   [[nodiscard]] const KrcUdpStats& stats() const noexcept { return stats_; }
   [[nodiscard]] std::uint16_t local_port(std::size_t arm) const noexcept { return bound_[arm]; }
 
