@@ -122,6 +122,9 @@ TEST(Impedance, PlantFollowsTheCommandedTaskAcceleration) {
   int checked = 0;
   for (int i = 0; i < 200; ++i) {
     Case c = random_case(rng);
+    // half of the cases with a null-space torque tau_0 (the joint-limit avoidance's channel)
+    if (i % 2 == 1)
+      for (int k = 0; k < 14; ++k) c.gains.null_space_torque[k] = rng.uniform(-20, 20);
     ControlData data;
     ControlOutput out;
     if (control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, unlimited(), data, out) != Status::kOk) continue;
@@ -139,10 +142,10 @@ TEST(Impedance, PlantFollowsTheCommandedTaskAcceleration) {
     COOP_CHECK_NEAR_MAT(c.ref.relative.w_dot + c.gains.D_rq.cwiseProduct(c.ref.relative.w - t.w_r) +
                             c.gains.K_rq.cwiseProduct(orientation_error(c.ref.relative.q, data.ts.x.q_r)),
                         out.xdd_c.segment<3>(9), 1e-10);
-    // null-space motion: the joint acceleration's null-space part is -K_n q' projected
+    // null-space motion: the joint acceleration's null-space part is theta_0 = H^-1 tau_0 - K_n q' projected
     Mat14 N;
     CHECK(null_space_projector(data, N) == Status::kOk);
-    const Vec14 theta_0 = -c.gains.K_n.cwiseProduct(c.qd);
+    const Vec14 theta_0 = H.llt().solve(c.gains.null_space_torque) - c.gains.K_n.cwiseProduct(c.qd);
     Mat14x12 Jbar;
     CHECK(dynamically_consistent_inverse(data, Jbar) == Status::kOk);
     COOP_CHECK_NEAR_MAT(N * theta_0, N * qdd, 1e-8 * (1 + qdd.norm()));

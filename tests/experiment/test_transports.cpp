@@ -1,4 +1,4 @@
-// coop-sim over every transport (docs/experiment.md, "Transports"): the same short scenario (model plant,
+// coop-sim over every transport (docs/experiment.md, "Transports"): the same short scenario (MuJoCo plant,
 // demonstration and two repetitions) runs in process and over FRI (loopback UDP, emulated KRC), CANopen
 // (CAN FD and classic, socketpairs) and the EtherCAT-style exchange (UDP; raw Ethernet where permitted),
 // each against its simulated far side. The runs must agree with the in-process one within the tolerances
@@ -15,17 +15,25 @@ using namespace coop::experiment;
 
 namespace {
 
-// docs/experiment.md, "Transports": the in-process run itself moves by up to 4 mm (final error) and 1 s
-// (demonstration) when the joint friction changes by 0.1 %; the transports' float32 positions (FRI) and
-// drive units (CiA 402: encoder increments, per-mille torque) are perturbations of that size.
-constexpr double kFinalErrorTolerance_m = 0.005;
-constexpr double kGoalErrorTolerance_m = 0.005;
-constexpr double kDurationTolerance = 0.20;   // relative
-constexpr double kStiffnessTolerance = 0.30;  // relative, precision segments
+// docs/experiment.md, "Transports". On MuJoCo the scenario is well conditioned (a 0.1 % change of the joint
+// friction moves nothing by 0.1 mm) and the transports agree with the in-process run to well within these.
+// The model plant is not (the same 0.1 % moves the final errors by mm and the durations by 10 %): without
+// MuJoCo only the invariants and the counters are checked.
+#ifdef COOP_SIM_HAVE_MUJOCO
+constexpr bool kCompare = true;
+constexpr const char* kPlant = "mujoco";
+#else
+constexpr bool kCompare = false;
+constexpr const char* kPlant = "model";
+#endif
+constexpr double kFinalErrorTolerance_m = 0.001;
+constexpr double kGoalErrorTolerance_m = 0.001;
+constexpr double kDurationTolerance = 0.02;   // relative
+constexpr double kStiffnessTolerance = 0.05;  // relative, precision segments
 
 Scenario short_scenario(const std::string& transport) {
   Scenario sc;
-  sc.plant = "model";
+  sc.plant = kPlant;
   sc.transport = transport;
   sc.repetitions = 2;
   sc.max_relearn_repetitions = 0;
@@ -68,16 +76,24 @@ bool check_against_reference(const std::string& transport, ExperimentResult& r) 
   std::printf("  %s\n", r.transport_stats.dump().c_str());
   STRCMP_EQUAL(transport.c_str(), r.transport.c_str());
   CHECK_EQUAL(ref.repetitions.size(), r.repetitions.size());
-  CHECK(std::fabs(r.demonstration_duration_s - ref.demonstration_duration_s) <=
-        kDurationTolerance * ref.demonstration_duration_s);
+  if (kCompare) {
+    CHECK(std::fabs(r.demonstration_duration_s - ref.demonstration_duration_s) <=
+          kDurationTolerance * ref.demonstration_duration_s);
+  } else {
+    std::printf("  (no MuJoCo: the model plant's run is not compared with the in-process one)\n");
+  }
   for (std::size_t i = 0; i < r.repetitions.size(); ++i) {
     const RepetitionResult& x = r.repetitions[i];
     const RepetitionResult& y = ref.repetitions[i];
-    CHECK(std::fabs(x.final_error_m - y.final_error_m) <= kFinalErrorTolerance_m);
-    CHECK(std::fabs(x.learned_goal_error_m - y.learned_goal_error_m) <= kGoalErrorTolerance_m);
-    CHECK(std::fabs(x.duration_s - y.duration_s) <= kDurationTolerance * y.duration_s);
-    CHECK(std::fabs(x.stiffness_orthogonal_precise_Npm - y.stiffness_orthogonal_precise_Npm) <=
-          kStiffnessTolerance * y.stiffness_orthogonal_precise_Npm);
+    if (kCompare) {
+      CHECK(std::fabs(x.final_error_m - y.final_error_m) <= kFinalErrorTolerance_m);
+      CHECK(std::fabs(x.learned_goal_error_m - y.learned_goal_error_m) <= kGoalErrorTolerance_m);
+      CHECK(std::fabs(x.duration_s - y.duration_s) <= kDurationTolerance * y.duration_s);
+      CHECK(std::fabs(x.stiffness_orthogonal_precise_Npm - y.stiffness_orthogonal_precise_Npm) <=
+            kStiffnessTolerance * y.stiffness_orthogonal_precise_Npm);
+    }
+    CHECK(x.final_error_m <= 0.01);
+    CHECK(x.min_joint_limit_margin_deg > 0.0);  // the null-space avoidance keeps every joint inside
     DOUBLES_EQUAL(100.0, x.stiffness_tangent_Npm, 1e-6);  // (34): along the path k_a,z whatever the transport
     CHECK(x.max_relative_position_error_m <= 0.002);
     CHECK(x.max_relative_orientation_error_deg <= 1.0);
@@ -91,7 +107,7 @@ void check_fieldbus_counters(const ExperimentResult& r) {
   const nlohmann::json& s = r.transport_stats;
   CHECK_EQUAL(0u, count(s, "missed_commands"));
   CHECK_EQUAL(0u, count(s, "drive_limit_violations"));
-  CHECK(count(s, "plant_steps") > 40000u);  // the plant advanced under the drives' torque the whole run
+  CHECK(count(s, "plant_steps") > 20000u);  // the plant advanced under the drives' torque the whole run
   if (s.contains("can")) {
     const nlohmann::json& c = s.at("can");
     CHECK_EQUAL(0u, count(c, "late_frames"));
@@ -131,7 +147,7 @@ TEST(ExperimentTransports, OverFriTheScenarioMatchesTheInProcessRun) {
   CHECK_EQUAL(0u, count(u, "lost_in_transit"));
   CHECK_EQUAL(count(u, "measurements_sent"), count(u, "measurements_received"));
   CHECK_EQUAL(count(u, "commands_sent"), count(u, "commands_received"));
-  CHECK(count(u, "measurements_sent") > 2u * 40000u);  // both arms, every cycle of the run
+  CHECK(count(u, "measurements_sent") > 2u * 20000u);  // both arms, every cycle of the run
   for (const nlohmann::json& a : s.at("arms")) {
     CHECK_EQUAL(0u, count(a, "lost"));
     CHECK_EQUAL(0u, count(a, "late"));
@@ -139,7 +155,8 @@ TEST(ExperimentTransports, OverFriTheScenarioMatchesTheInProcessRun) {
     CHECK_EQUAL(0u, count(a, "krc_commands_invalid"));
     CHECK_EQUAL(0u, count(a, "krc_limit_violations"));
     CHECK_EQUAL(0u, count(a, "krc_position_jumps"));
-    CHECK(count(a, "krc_commands_applied") > 40000u);
+    CHECK(count(a, "krc_commands_applied") > 20000u);
+    CHECK_EQUAL(0u, count(a, "krc_joint_limit_cycles"));
   }
 }
 

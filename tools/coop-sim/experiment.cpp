@@ -55,7 +55,7 @@ const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check",
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "K_rp", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "k_ao", "eps",
-    "gamma1", "gamma2", "gamma3", "lambda", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
+    "gamma1", "gamma2", "gamma3", "lambda", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
     "coworker_max_force_N", "coworker_grip", "coworker_placement"};
 
 }  // namespace
@@ -86,6 +86,8 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "max_repetition_s", s.max_repetition_s, error) && take(j, "stiffness_mode", s.stiffness_mode, error) &&
       take(j, "k_ao", s.k_ao, error) && take(j, "eps", s.eps, error) && take(j, "gamma1", s.gamma1, error) &&
       take(j, "gamma2", s.gamma2, error) && take(j, "gamma3", s.gamma3, error) && take(j, "lambda", s.lambda, error) &&
+      take(j, "joint_limit_gain", s.joint_limit_gain, error) &&
+      take(j, "joint_limit_zone_rad", s.joint_limit_zone_rad, error) &&
       take(j, "friction_scale", s.friction_scale, error) &&
       take(j, "coworker_stiffness_Npm", s.coworker_stiffness_Npm, error) &&
       take(j, "coworker_damping_Nspm", s.coworker_damping_Nspm, error) &&
@@ -110,7 +112,8 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
   }
   if (!(s.k_ao > 0) || !(s.eps > 0) || !(s.gamma1 > 0) || !(s.gamma2 > 0) || !(s.gamma3 > 0) || !(s.lambda > 0) ||
       !(s.friction_scale >= 0) || !(s.coworker_stiffness_Npm > 0) || !(s.coworker_damping_Nspm >= 0) ||
-      !(s.coworker_max_force_N > 0)) {
+      !(s.coworker_max_force_N > 0) || !(s.joint_limit_gain >= 0) || !std::isfinite(s.joint_limit_gain) ||
+      !(s.joint_limit_zone_rad > 0 && s.joint_limit_zone_rad <= 1)) {
     error = "scenario value out of range (gains, gammas, friction, co-worker)";
     return false;
   }
@@ -156,6 +159,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"gamma2", s.gamma2},
                         {"gamma3", s.gamma3},
                         {"lambda", s.lambda},
+                        {"joint_limit_gain", s.joint_limit_gain},
+                        {"joint_limit_zone_rad", s.joint_limit_zone_rad},
                         {"friction_scale", s.friction_scale},
                         {"coworker_stiffness_Npm", s.coworker_stiffness_Npm},
                         {"coworker_damping_Nspm", s.coworker_damping_Nspm},
@@ -196,19 +201,20 @@ nlohmann::json summary_json(const ExperimentResult& r) {
 
 std::string table_header() {
   return "  rep  disp  duration   final err  goal err   effort    peak F   K_precise  K_free  K_min_appr  K_tangent  "
-         "rel err   rel rot\n"
+         "rel err   rel rot  q margin\n"
          "                  [s]        [mm]      [mm]     [Ns]       [N]      [N/m]   [N/m]       [N/m]      [N/m]  "
-         "   [mm]     [deg]";
+         "   [mm]     [deg]     [deg]";
 }
 
 std::string table_row(const RepetitionResult& r) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "  %3d  %4s  %8.2f  %10.1f  %8.1f  %7.1f  %8.1f  %9.0f  %6.0f  %10.0f  %9.1f  %7.3f  %8.3f",
+  std::snprintf(buf, sizeof buf, "  %3d  %4s  %8.2f  %10.1f  %8.1f  %7.1f  %8.1f  %9.0f  %6.0f  %10.0f  %9.1f  %7.3f  %8.3f  %8.1f",
                 r.index, r.after_displacement ? "yes" : "no", r.duration_s, 1e3 * r.final_error_m,
                 1e3 * r.learned_goal_error_m, r.human_effort_Ns, r.human_peak_force_N,
                 r.stiffness_orthogonal_precise_Npm, r.stiffness_orthogonal_free_Npm,
                 r.stiffness_orthogonal_min_final_approach_Npm, r.stiffness_tangent_Npm,
-                1e3 * r.max_relative_position_error_m, r.max_relative_orientation_error_deg);
+                1e3 * r.max_relative_position_error_m, r.max_relative_orientation_error_deg,
+                r.min_joint_limit_margin_deg);
   return buf;
 }
 
@@ -317,6 +323,7 @@ class Recorder {
     const double e_rq_deg = o.task.e_rq.norm() * 180.0 / kPi;
     max_e_rp_ = std::max(max_e_rp_, e_rp);
     max_e_rq_deg_ = std::max(max_e_rq_deg_, e_rq_deg);
+    min_margin_deg_ = std::min(min_margin_deg_, o.joint_limit_margin * 180.0 / kPi);
     const double F = human_active ? rig_.cw_out.force_b.norm() : 0.0;
     const bool moving = o.state == ControllerState::kCooperating || o.state == ControllerState::kAdapting;
     if (moving) {
@@ -368,6 +375,7 @@ class Recorder {
     r.stiffness_tangent_Npm = tangent_n_ ? tangent_sum_ / double(tangent_n_) : 0.0;
     r.max_relative_position_error_m = max_e_rp_;
     r.max_relative_orientation_error_deg = max_e_rq_deg_;
+    r.min_joint_limit_margin_deg = min_margin_deg_;
   }
 
  private:
@@ -381,6 +389,7 @@ class Recorder {
   std::uint64_t precise_n_ = 0, free_n_ = 0, tangent_n_ = 0;
   double min_approach_ = INFINITY;
   double max_e_rp_ = 0, max_e_rq_deg_ = 0;
+  double min_margin_deg_ = INFINITY;
 };
 
 ControllerParams controller_params(const Scenario& sc) {
@@ -395,6 +404,8 @@ ControllerParams controller_params(const Scenario& sc) {
   p.stiffness.gamma2 = sc.gamma2;
   p.stiffness.gamma3 = sc.gamma3;
   p.speed.lambda = sc.lambda;
+  p.joint_limits.gain = sc.joint_limit_gain;
+  p.joint_limits.zone_rad = sc.joint_limit_zone_rad;
   p.control.mode = sc.stiffness_mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
   // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
   p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;

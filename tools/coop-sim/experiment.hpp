@@ -51,6 +51,10 @@ struct Scenario {
   double eps = 1.0e-5;                  ///< epsilon of (34) [m^2]
   double gamma1 = 0.4, gamma2 = 0.2, gamma3 = 0.02;  ///< (36), docs/adaptation.md
   double lambda = 15.0;                 ///< (38) [1/m]
+  /// Beyond the paper: null-space joint-limit avoidance (core/include/coop/control/joint_limits.hpp), gain
+  /// [Nm/rad] and zone [rad] before each limit; gain 0: off.
+  double joint_limit_gain = 100.0;
+  double joint_limit_zone_rad = 0.35;
   // --- the scene ---
   double friction_scale = 0.1;          ///< joint friction of the plant (JointExtras::friction_scale)
   // --- the co-worker ---
@@ -90,6 +94,7 @@ struct RepetitionResult {
   double stiffness_tangent_Npm = 0;       ///< mean k_t (along the path)
   double max_relative_position_error_m = 0;       ///< whole repetition incl. return and dwell
   double max_relative_orientation_error_deg = 0;
+  double min_joint_limit_margin_deg = 0;  ///< smallest distance of a joint to its limit (< 0: beyond)
 };
 
 struct ExperimentResult {

@@ -32,7 +32,8 @@ bool reference_finite(const TaskReference& r) noexcept {
 
 bool gains_finite(const ImpedanceGains& g) noexcept {
   return g.K_ap.allFinite() && g.D_ap.allFinite() && g.K_aq.allFinite() && g.D_aq.allFinite() &&
-         g.K_rp.allFinite() && g.D_rp.allFinite() && g.K_rq.allFinite() && g.D_rq.allFinite() && g.K_n.allFinite();
+         g.K_rp.allFinite() && g.D_rp.allFinite() && g.K_rq.allFinite() && g.D_rq.allFinite() && g.K_n.allFinite() &&
+         g.null_space_torque.allFinite();
 }
 
 /// Clip to the rate limit against the previous command, then to +-tau_max; remember the result.
@@ -240,7 +241,12 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
 
   // --- (23): tau = J_e^T M_e (X_c'' - J_e' theta' - J_e theta_0) + H_e theta_0 + h_e -------------------
   // H_e N theta_0 = H_e theta_0 - J_e^T M_e J_e theta_0 (= N^T H_e theta_0), folded into the one solve.
-  const Vec14 theta_0 = -gains.K_n.cwiseProduct(qdot);
+  Vec14 theta_0 = -gains.K_n.cwiseProduct(qdot);
+  if (!gains.null_space_torque.isZero(Scalar(0))) {  // + H_e^-1 tau_0: H_e N theta_0 then holds N^T tau_0
+    Vec14 a_0;
+    (void)apply_inverse_inertia(data, gains.null_space_torque, a_0);  // factors valid here
+    theta_0 += a_0;
+  }
   const Vec12 J_theta_0 = ts.J_e * theta_0;
   Vec12 f;
   if (params.mode == StiffnessMode::kForce) {

@@ -28,6 +28,7 @@ Status validate(const ControllerParams& p) noexcept {
   }
   if (!(p.dmp.alpha_z > 0) || !(p.dmp.beta_z > 0) || !(p.dmp.alpha_x > 0)) return Status::kInvalidArgument;
   if (!(p.control.dt > 0)) return Status::kInvalidArgument;
+  if (!ok(validate(p.joint_limits))) return Status::kInvalidArgument;
   if (!(p.orientation_s0 > 0) || !(p.orientation_eps > 0) || !(p.orientation_max_factor > 0) ||
       !(p.orientation_factor_rate > 0)) {
     return Status::kInvalidArgument;
@@ -470,6 +471,8 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
 
   // 3. the law (23)-(27), or gravity and load compensation with joint damping
   ControlOutput co;
+  // beyond the paper: the null space keeps the joints out of their limit zones (joint_limits.hpp)
+  if (!ok(joint_limit_torque(model_, in.q, params_.joint_limits, gains_.null_space_torque))) gains_.null_space_torque.setZero();
   if (run_law) {
     const Status c = control_tick(arms_[0], arms_[1], in.qd, reference_, gains_, params_.control, control_data_, co);
     out.status = c;
@@ -490,6 +493,7 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
   out.K_ap = gains_.K_ap;
   out.k_path = (out.R_bp.transpose() * out.K_ap * out.R_bp).diagonal();
   out.K_aq = gains_.K_aq;
+  out.joint_limit_margin = joint_limit_margin(model_, in.q);
   out.reference = reference_;
   out.last_error = last_error_;
   return out.status;

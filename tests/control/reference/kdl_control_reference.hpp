@@ -156,7 +156,7 @@ class KdlControlReference {
                                          es.eigenvectors().transpose()) * s.asDiagonal();
     const MatrixXd Jbar = Hinv * Je.transpose() * M;
     const MatrixXd N = MatrixXd::Identity(14, 14) - Jbar * Je;
-    const VectorXd theta0 = -g.K_n.cwiseProduct(qd);
+    const VectorXd theta0 = H.llt().solve(VectorXd(g.null_space_torque)) - g.K_n.cwiseProduct(qd);
     VectorXd tau = Je.transpose() * (M * (xc - bias)) + H * (N * theta0) + h;
     for (int i = 0; i < 14; ++i) tau[i] = std::max(-tau_max_[i], std::min(tau_max_[i], tau[i]));
     return tau;

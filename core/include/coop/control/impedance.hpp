@@ -5,7 +5,8 @@
 //
 //   rho_c = J_e^T M_e (X_c'' - J_e' theta') + H_e N theta_0 + h_e                              (23)
 //   M_e = (J_e H_e^-1 J_e^T)^-1, H_e = blockdiag(H_1, H_2), Jbar_e = H_e^-1 J_e^T M_e, N = I - Jbar_e J_e
-//   theta_0 = -K_n theta'
+//   theta_0 = -K_n theta' + H_e^-1 tau_0   (the paper's theta_0 is any joint acceleration; tau_0 is a joint
+//                                          torque of which only N^T tau_0 acts: the joint-limit avoidance)
 //   X_c'' = X_d'' + D e' + K e per block (24)-(27), e_p = p_d - p, e_w = w_d - w,
 //   e_q = 2 log(q_d * conj(q)) = orientation_error(q_d, q)  (docs/math.md)
 //
@@ -44,7 +45,7 @@ enum class StiffnessMode : std::uint8_t {
   kForce = 1,
 };
 
-/// Gains of (24)-(27) and of the null-space motion theta_0 = -K_n theta'. Units per StiffnessMode.
+/// Gains of (24)-(27) and of the null-space motion theta_0 = -K_n theta' + H_e^-1 tau_0. Units per StiffnessMode.
 /// K_ap, D_ap are full symmetric 3x3 (the adaptation's R_p diag R_p^T); the others are diagonals.
 struct ImpedanceGains {
   Mat3 K_ap = Mat3::Identity() * Scalar(100);        ///< paper: 100 I "N/m" (initial)
@@ -56,6 +57,9 @@ struct ImpedanceGains {
   Vec3 K_rq = Vec3::Constant(Scalar(800));           ///< not in the paper: stiff like K_rp
   Vec3 D_rq = Vec3::Constant(Scalar(56.568542494923804));  ///< 2 sqrt(800)
   Vec14 K_n = Vec14::Constant(Scalar(10));           ///< null-space damping [1/s]: theta_0 = -K_n theta'
+  /// tau_0: a joint torque [Nm] of which the law applies the null-space part N^T tau_0 (no task force):
+  /// zero in the paper's law; the Controller sets it every tick from joint_limit_torque() (joint_limits.hpp).
+  Vec14 null_space_torque = Vec14::Zero();
 };
 
 /// Desired motion of one task subspace (absolute: tau_b; relative: frame 1, like p_r and omega_r).

@@ -23,6 +23,8 @@
 #include "coop/adapt/speed.hpp"
 #include "coop/adapt/stiffness.hpp"
 #include "coop/control/impedance.hpp"
+#include "coop/control/joint_limits.hpp"
+#include "coop/control/joint_limits.hpp"
 #include "coop/dmp/cartesian_dmp.hpp"
 #include "coop/dmp/demonstration.hpp"
 #include "coop/dmp/encoder.hpp"
@@ -47,6 +49,9 @@ enum class ControllerState : std::uint8_t {
 struct ControllerParams {
   ImpedanceGains gains;            ///< initial gains; K_ap, D_ap are set by the adaptation every tick
   ControlParams control;           ///< law, damping floor, saturation, rate limit
+  /// Beyond the paper (on by default): the null space pushes the joints out of a 20 deg zone before their
+  /// limits with 100 Nm/rad (joint_limits.hpp; docs/control.md "Joint limits"); gain 0 turns it off.
+  JointLimitAvoidance joint_limits{Scalar(0.35), Scalar(100)};
   StiffnessParams stiffness;       ///< (33)-(37)
   SpeedParams speed;               ///< (38)
   DmpGains dmp;                    ///< alpha_z, beta_z, alpha_x
@@ -87,6 +92,7 @@ struct ControllerOutput {
   Mat3 K_ap = Mat3::Identity();              ///< absolute positional stiffness in tau_b
   Vec3 k_path = Vec3::Zero();                ///< diagonal of R_bp^T K_ap R_bp: (k_n, k_b, k_t)
   Vec3 K_aq = Vec3::Zero();                  ///< absolute rotational stiffness (diagonal, tau_b)
+  Scalar joint_limit_margin = 0.0;           ///< smallest distance of a joint to its limit [rad] (< 0: beyond)
   BimanualReference reference;               ///< desired absolute and relative motion
   TaskSpaceLog task;                         ///< measured task state and errors
   std::size_t work_samples = 0;              ///< re-encoding samples/grid points processed this tick
