@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "coop/control/impedance.hpp"
+#include "coop/control/joint_limits.hpp"
 #include "coop/math/linalg.hpp"
 #include "coop/math/quaternion.hpp"
 #include "coop/model/bimanual_model.hpp"
@@ -226,4 +227,47 @@ TEST(ClosedLoop, NonFiniteMeasurementGivesSafeTorque) {
   CHECK(sim.out.tau.allFinite());
   // at rest on the reference the law is gravity compensation: the fallback keeps it (last finite g)
   CHECK((sim.out.tau - tau_good).norm() < 1.0);
+}
+
+TEST(ClosedLoop, JointLimitTorqueMovesTheJointsOutOfTheZonesWithoutDisturbingTheTask) {
+  // The task held at its initial pose; a wide zone (0.8 rad) puts several joints of q_home into it. With
+  // the avoidance the null space (the elbows' swivel) lowers the zone potential U = k/2 sum depth^2 while
+  // the task stays where it is; without it nothing moves.
+  JointLimitAvoidance p;
+  p.zone_rad = 0.8;
+  p.gain = 100.0;
+  auto potential = [&](const BimanualModel& m, const Vec14& q) {
+    Vec14 tau;
+    CHECK(joint_limit_torque(m, q, p, tau) == Status::kOk);
+    return 0.5 * tau.squaredNorm() / p.gain;
+  };
+  double U_end[2] = {0, 0}, U0 = 0, dq[2] = {0, 0}, max_e_ap = 0, max_e_rp = 0;
+  for (int on = 0; on < 2; ++on) {
+    Sim sim;
+    const Vec14 q0 = sim.q;
+    const BimanualReference ref = reference_at(sim.coordinates());
+    U0 = potential(sim.model, sim.q);
+    ImpedanceGains gains;
+    const ControlParams params;
+    for (int k = 0; k < 3000; ++k) {
+      if (on) CHECK(joint_limit_torque(sim.model, sim.q, p, gains.null_space_torque) == Status::kOk);
+      const Status st = sim.tick(ref, gains, params);
+      CHECK(st == Status::kOk || st == Status::kSaturated);
+      if (on) {
+        max_e_ap = std::max(max_e_ap, sim.out.task.e_ap.norm());
+        max_e_rp = std::max(max_e_rp, sim.out.task.e_rp.norm());
+      }
+    }
+    U_end[on] = potential(sim.model, sim.q);
+    dq[on] = (sim.q - q0).norm();
+  }
+  std::printf("\n  zone potential %.3f J -> %.3f J with the avoidance (%.3f J without); |dq| %.3f rad; max task "
+              "errors abs %.2e m, rel %.2e m\n",
+              U0, U_end[1], U_end[0], dq[1], max_e_ap, max_e_rp);
+  CHECK(U0 > 0.5);                      // the zones are entered at q_home
+  CHECK(U_end[1] < 0.85 * U0);          // the null space relieved them (one swivel per arm: not to zero)
+  DOUBLES_EQUAL(U0, U_end[0], 1e-6 * U0);  // without the torque the arms stay
+  CHECK(dq[1] > 0.05);
+  CHECK(max_e_ap < 2e-3);               // the self-motion does not disturb the task (2 mm)
+  CHECK(max_e_rp < 2e-4);
 }
