@@ -99,7 +99,7 @@ SECTIONS
   __itcm_load = LOADADDR(.itcm_text);
 
   /* ---- DTCM: the stack lowest (an overflow leaves the memory instead of overwriting data), hot data ---- */
-  .stack (NOLOAD) : ALIGN(8)
+  .stack (NOLOAD) : ALIGN(256)  /* the MPU guard region over the lowest COOP_STACK_GUARD bytes: aligned to its size */
   {
     __stack_start = .;
     __stack_guard_end = . + COOP_STACK_GUARD;
@@ -168,6 +168,7 @@ SECTIONS
   /* No heap section, no "end"/"_end" symbol: see the header of this file. */
 
   ASSERT(__stack_top - __stack_start >= 4096, "COOP_STACK_SIZE below 4 KiB")
+  ASSERT((__stack_start & (COOP_STACK_GUARD - 1)) == 0, "the stack guard (an MPU region) must be aligned to its size")
   ASSERT((__vectors_start & 0xFF) == 0, "the vector table must be 256-byte aligned for VTOR")
 
   /* Debug and attribute sections (not loaded). */

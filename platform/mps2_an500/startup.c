@@ -8,7 +8,9 @@
  * call main and end with its return value through semihosting (coop_platform_exit).
  * Faults: report the fault, the stacked PC/LR and the fault status registers over semihosting,
  * then exit with code 128 + exception number (HardFault: 131, MemManage 132, BusFault 133,
- * UsageFault 134), so QEMU stops and the test fails. */
+ * UsageFault 134), so QEMU stops and the test fails. Stack overflow: the MPU's no-access region over
+ * the stack's guard band faults the first push into it; the handler reports "stack overflow" from a
+ * fresh stack and exits with 132. */
 #include <stdint.h>
 #include <string.h>
 
@@ -39,6 +41,38 @@ extern void __libc_init_array(void);
 #define SCB_HFSR (*(volatile uint32_t*)0xE000ED2Cu)
 #define SCB_MMFAR (*(volatile uint32_t*)0xE000ED34u)
 #define SCB_BFAR (*(volatile uint32_t*)0xE000ED38u)
+
+/* Memory protection unit, PMSAv7 (ARMv7-M ARM, B3.5). */
+#define MPU_TYPE (*(volatile uint32_t*)0xE000ED90u)
+#define MPU_CTRL (*(volatile uint32_t*)0xE000ED94u)
+#define MPU_RNR (*(volatile uint32_t*)0xE000ED98u)
+#define MPU_RBAR (*(volatile uint32_t*)0xE000ED9Cu)
+#define MPU_RASR (*(volatile uint32_t*)0xE000EDA0u)
+#define MPU_CTRL_ENABLE (1u << 0)
+#define MPU_CTRL_PRIVDEFENA (1u << 2) /* the default memory map for everything outside the regions */
+
+/* The stack guard: MPU region 0, no access (AP = 000), never executable, over the lowest COOP_STACK_GUARD
+ * bytes of the stack (linker/coop_sections.ld: 256 bytes, aligned to 256). A push into it is a MemManage
+ * fault before anything below the stack is touched. Off while the guard is painted or read. */
+static int stack_guard_on = 0;
+
+static void stack_guard_enable(int on) {
+  if ((MPU_TYPE >> 8 & 0xFFu) == 0) return; /* no MPU regions on this core */
+  __asm volatile("dsb" ::: "memory");
+  if (on) {
+    const uint32_t size = (uint32_t)((char*)__stack_guard_end - (char*)__stack_start); /* a power of 2 >= 32 */
+    uint32_t log2 = 0;
+    while ((1u << log2) < size) ++log2;
+    MPU_RNR = 0;
+    MPU_RBAR = (uint32_t)(uintptr_t)__stack_start;
+    MPU_RASR = (1u << 28) /* XN */ | (0u << 24) /* AP: no access */ | ((log2 - 1u) << 1) | 1u;
+    MPU_CTRL = MPU_CTRL_PRIVDEFENA | MPU_CTRL_ENABLE;
+  } else {
+    MPU_CTRL = 0;
+  }
+  __asm volatile("dsb\n\tisb" ::: "memory");
+  stack_guard_on = on;
+}
 
 /* newlib's __libc_init_array calls _init, __libc_fini_array calls _fini; nothing to do in either. */
 void _init(void) {}
@@ -88,6 +122,7 @@ __attribute__((noreturn, used)) void coop_reset_continue(void) {
   SCB_SHCSR |= (1u << 16) | (1u << 17) | (1u << 18);
   SCB_CCR |= (1u << 4);
   __asm volatile("dsb\n\tisb" ::: "memory");
+  stack_guard_enable(1);
 
   __libc_init_array();
   const int code = main();
@@ -109,17 +144,34 @@ __attribute__((naked, noreturn)) void Reset_Handler(void) {
 
 size_t coop_platform_stack_size(void) { return (size_t)((char*)__stack_top - (char*)__stack_start); }
 
+/* The readers of the painted stack open the guard region for the read (not on the control tick). */
 size_t coop_platform_stack_used(void) {
+  const int guarded = stack_guard_on;
+  if (guarded) stack_guard_enable(0);
   const uint32_t* p = __stack_start;
   while (p < __stack_top && *p == COOP_STACK_PAINT) ++p;
+  if (guarded) stack_guard_enable(1);
   return (size_t)((const char*)__stack_top - (const char*)p);
 }
 
+void coop_platform_stack_repaint(void) {
+  const int guarded = stack_guard_on;
+  if (guarded) stack_guard_enable(0);
+  uint32_t* sp;
+  __asm volatile("mov %0, sp" : "=r"(sp));
+  for (volatile uint32_t* p = __stack_start; p < sp - 64; ++p) *p = COOP_STACK_PAINT;
+  if (guarded) stack_guard_enable(1);
+}
+
 int coop_platform_stack_guard_touched(void) {
+  const int guarded = stack_guard_on;
+  if (guarded) stack_guard_enable(0);
+  int touched = 0;
   for (const uint32_t* p = __stack_start; p < __stack_guard_end; ++p) {
-    if (*p != COOP_STACK_PAINT) return 1;
+    if (*p != COOP_STACK_PAINT) touched = 1;
   }
-  return 0;
+  if (guarded) stack_guard_enable(1);
+  return touched;
 }
 
 /* ---- faults ---------------------------------------------------------------------------------- */
@@ -176,9 +228,47 @@ __attribute__((noreturn, used)) void coop_fault_report(const uint32_t* frame, ui
   coop_platform_exit((int)(128u + (number & 0x7Fu)));
 }
 
-/* Every exception other than reset: pass the active stack's frame and the exception number. */
+/* The main stack ran into its guard: no frame to read (the stacking failed or would fault). Runs on a fresh
+ * stack (the old one is gone). */
+__attribute__((noreturn, used)) void coop_stack_overflow_report(uint32_t sp, uint32_t number) {
+  char hex[11];
+  stack_guard_enable(0);
+  coop_platform_write("\ncoop board: FAULT stack overflow (");
+  coop_platform_write(exception_name(number));
+  coop_platform_write(", sp ");
+  put_hex(hex, sp);
+  coop_platform_write(hex);
+  coop_platform_write(", stack ");
+  put_hex(hex, (uint32_t)(uintptr_t)__stack_start);
+  coop_platform_write(hex);
+  coop_platform_write(" .. ");
+  put_hex(hex, (uint32_t)(uintptr_t)__stack_top);
+  coop_platform_write(hex);
+  coop_platform_write(")\n  cfsr ");
+  put_hex(hex, SCB_CFSR);
+  coop_platform_write(hex);
+  coop_platform_write("\n  mmfar ");
+  put_hex(hex, SCB_MMFAR);
+  coop_platform_write(hex);
+  coop_platform_write("\n");
+  coop_platform_exit((int)(128u + 4u)); /* reported as the MemManage fault it is */
+}
+
+/* Every exception other than reset: pass the active stack's frame and the exception number. When the main
+ * stack pointer is inside the guard band or below it (with a frame's room, 0x68 bytes for an FP frame), the
+ * stack overflowed: move to the top of the stack and report that instead. */
 __attribute__((naked, noreturn)) void Fault_Handler(void) {
   __asm volatile(
+      "mrs r0, msp\n\t"
+      "ldr r2, =__stack_guard_end\n\t"
+      "adds r2, r2, #0x68\n\t"
+      "cmp r0, r2\n\t"
+      "bhs 1f\n\t"
+      "ldr r2, =__stack_top\n\t"
+      "mov sp, r2\n\t"
+      "mrs r1, ipsr\n\t"
+      "b coop_stack_overflow_report\n\t"
+      "1:\n\t"
       "tst lr, #4\n\t"
       "ite eq\n\t"
       "mrseq r0, msp\n\t"

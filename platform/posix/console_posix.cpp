@@ -18,5 +18,6 @@ void coop_platform_exit(int code) {
 size_t coop_platform_stack_used(void) { return 0; }
 size_t coop_platform_stack_size(void) { return 0; }
 int coop_platform_stack_guard_touched(void) { return 0; }
+void coop_platform_stack_repaint(void) {}
 
 }  // extern "C"

@@ -31,7 +31,12 @@ coop_add_board_image(coop-fault-probe SOURCES probes/fault_probe.cpp)
 add_test(NAME coop_board_fault_is_reported
   COMMAND ${run_qemu} $<TARGET_FILE:coop-fault-probe> --expect-exit 133
           --expect-output "coop board: FAULT BusFault")
-set_tests_properties(coop_board_exit_code coop_board_fault_is_reported PROPERTIES TIMEOUT 60 LABELS board)
+coop_add_board_image(coop-stack-probe SOURCES probes/stack_probe.cpp)
+add_test(NAME coop_board_stack_overflow_is_a_fault
+  COMMAND ${run_qemu} $<TARGET_FILE:coop-stack-probe> --expect-exit 132
+          --expect-output "coop board: FAULT stack overflow")
+set_tests_properties(coop_board_exit_code coop_board_fault_is_reported coop_board_stack_overflow_is_a_fault
+  PROPERTIES TIMEOUT 60 LABELS board)
 
 # No heap: an image that allocates must fail to link, on the missing _sbrk.
 coop_add_board_image(coop-heap-probe EXCLUDE_FROM_ALL SOURCES probes/heap_probe.cpp)

@@ -86,17 +86,13 @@ void fnv1a(std::uint32_t v) noexcept {
   }
 }
 
-extern "C" std::uint32_t __stack_start[];
-
 /// Print the stack high-water mark of the step just done, then paint the stack again below the current
 /// frame so the next step is measured on its own (start-up only).
 void stack_probe(const char* step) {
   Text<128> line;
   line << "memory stack " << step << ' ' << static_cast<unsigned long>(coop_platform_stack_used()) << " bytes\n";
   line.flush();
-  std::uint32_t* sp;
-  __asm volatile("mov %0, sp" : "=r"(sp));
-  for (volatile std::uint32_t* p = __stack_start; p < sp - 64; ++p) *p = 0x5AFEC0DEu;
+  coop_platform_stack_repaint();
 }
 
 bool report(const TickStats& s, std::uint32_t budget_instructions) {

@@ -22,8 +22,12 @@ __attribute__((noreturn)) void coop_platform_exit(int code);
  * Host: 0 and 0 (not measured). */
 size_t coop_platform_stack_used(void);
 size_t coop_platform_stack_size(void);
-/* Non-zero if the stack's guard band (its lowest bytes on the board) was ever written. */
+/* Non-zero if the stack's guard band (its lowest bytes on the board) was ever written. On the board the
+ * guard band is an MPU no-access region: a push into it is a fault ("stack overflow"), not a write. */
 int coop_platform_stack_guard_touched(void);
+/* Paint the unused stack below the caller's frame again, so that the next coop_platform_stack_used()
+ * measures what runs from here on (start-up steps). Host: nothing. */
+void coop_platform_stack_repaint(void);
 
 #ifdef __cplusplus
 }
