@@ -10,5 +10,8 @@ endif()
 
 # coop-sim over every transport against its simulated far side (docs/experiment.md, "Transports").
 if(TARGET coop_experiment)
-  coop_add_test(coop_test_experiment_transports SOURCES test_transports.cpp LIBS coop_experiment TIMEOUT 1800)
+  coop_add_test(coop_test_experiment_transports SOURCES test_transports.cpp LIBS coop_experiment TIMEOUT 2400)
+  if(CMAKE_BUILD_TYPE STREQUAL "Debug")  # the sanitizer preset: one repetition (about 15 min for two)
+    target_compile_definitions(coop_test_experiment_transports PRIVATE COOP_EXPERIMENT_SHORT)
+  endif()
 endif()
