@@ -21,7 +21,9 @@ Status ModelPlant::configure(const SceneParams& scene) noexcept {
       !std::isfinite(scene.coupling_damping_Nspm) || scene.coupling_damping_Nspm < 0.0 ||
       !std::isfinite(scene.coupling_damping_Nmsprad) || scene.coupling_damping_Nmsprad < 0.0 ||
       scene.model_substeps < 1 || scene.model_substeps > 64 || !(scene.extras.friction_scale >= 0.0) ||
-      !positive(scene.extras.coulomb_velocity_radps) || !scene.extras.armature.allFinite()) {
+      !positive(scene.extras.coulomb_velocity_radps) || !scene.extras.armature.allFinite() ||
+      !(scene.extras.stop_stiffness_Nmprad >= 0.0) || !std::isfinite(scene.extras.stop_stiffness_Nmprad) ||
+      !(scene.extras.stop_damping_Nmsprad >= 0.0) || !std::isfinite(scene.extras.stop_damping_Nmsprad)) {
     return Status::kInvalidArgument;
   }
   ArmModel arms[kArms] = {scene.model.arm[0], scene.model.arm[1]};
@@ -111,9 +113,18 @@ Status ModelPlant::evaluate(const Vec14& tau_motor, Vec14& qdd, Vec3& a_com, Vec
       if (x.viscous) tau_fric(j) -= x.friction_scale * fr.viscous_Nms * qd(j);
       if (x.coulomb) tau_fric(j) -= x.friction_scale * fr.coulomb_Nm * std::tanh(qd(j) / x.coulomb_velocity_radps);
     }
+    Vec7 tau_stop = Vec7::Zero();  // the joint stops (JointExtras::joint_stops)
+    if (x.joint_stops) {
+      for (Eigen::Index j = 0; j < 7; ++j) {
+        const JointLimits& l = scene_.model.arm[a].limits[std::size_t(j)];
+        const double above = q(j) - l.q_max, below = l.q_min - q(j);
+        if (above > 0.0) tau_stop(j) = std::fmin(0.0, -x.stop_stiffness_Nmprad * above - x.stop_damping_Nmsprad * qd(j));
+        if (below > 0.0) tau_stop(j) = std::fmax(0.0, x.stop_stiffness_Nmprad * below - x.stop_damping_Nmsprad * qd(j));
+      }
+    }
     Mat7 H = kd.H;
     if (x.use_armature) H.diagonal() += x.armature;
-    const Vec7 rhs = tau_motor.segment<7>(o) + tau_fric + tau_ext - kd.h;
+    const Vec7 rhs = tau_motor.segment<7>(o) + tau_fric + tau_ext + tau_stop - kd.h;
     const Eigen::LLT<Mat7> llt(H);
     if (llt.info() != Eigen::Success) return Status::kSingular;
     qdd.segment<7>(o) = llt.solve(rhs);

@@ -299,3 +299,41 @@ TEST(Plants, PlateHangsFromTheWeldsAtTheGrasps) {
   DOUBLES_EQUAL(plate.mass, mj.model()->body_mass[body], 1e-12);
   CHECK(plate.mass < 2.0 && plate.mass > 1.95);
 }
+
+TEST(Plants, BothPlantsStopAJointAtItsLimit) {
+  // Gravity compensation plus 6 Nm on arm 1's A5 (joint 6, limit 120 deg) drive it into its stop: the model
+  // plant's one-sided spring-damper (JointExtras::joint_stops) and MuJoCo's range constraint both hold it
+  // there. Without the stop the model plant's joint runs far past the limit.
+  SceneParams scene = default_scene();
+  const BimanualModel ctrl = model_with_exact_plate(scene);
+  const double q_max = scene.model.arm[0].limits[5].q_max;
+  MujocoPlant mj;
+  CHECK_TEXT(ok(mj.create(scene)), mj.error().c_str());
+  ModelPlant mp;
+  CHECK(ok(mp.configure(scene)));
+  SceneParams no_stops = scene;
+  no_stops.extras.joint_stops = false;
+  ModelPlant mp_free;
+  CHECK(ok(mp_free.configure(no_stops)));
+  Plant* plants[3] = {&mj, &mp, &mp_free};
+  double q_end[3] = {0, 0, 0}, qd_end[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i) {
+    Plant* p = plants[i];
+    CHECK(ok(p->reset(home(scene))));
+    for (int k = 0; k < 2500; ++k) {
+      Vec14 tau = gravity(ctrl, p->state().q);
+      tau(5) += 6.0;
+      CHECK(ok(p->step(tau)));
+    }
+    q_end[i] = p->state().q(5);
+    qd_end[i] = p->state().qd(5);
+  }
+  std::printf("\n  A5 pushed into its stop (limit %.4f rad): MuJoCo %.4f, model plant %.4f, model plant without "
+              "stops %.4f rad\n",
+              q_max, q_end[0], q_end[1], q_end[2]);
+  CHECK(q_end[0] > q_max - 0.02 && q_end[0] < q_max + 0.05);  // MuJoCo's soft constraint
+  CHECK(q_end[1] > q_max - 0.001 && q_end[1] < q_max + 0.01);  // 6 Nm / 2000 Nm/rad = 3 mrad
+  CHECK(std::fabs(qd_end[0]) < 0.05);
+  CHECK(std::fabs(qd_end[1]) < 0.05);
+  CHECK(q_end[2] > q_max + 0.1);  // the stop is what holds it
+}

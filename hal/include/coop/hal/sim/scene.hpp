@@ -36,6 +36,11 @@ struct JointExtras {
   bool use_armature = true;
   /// The model plant smooths Coulomb friction as F_c tanh(qd / coulomb_velocity) [rad/s].
   double coulomb_velocity_radps = 0.01;
+  /// Joint stops of the model plant at the model's joint limits (MuJoCo: the joints' range constraint): a
+  /// one-sided spring-damper, tau = -k pen - d qd while the joint is past its limit, never pulling it in.
+  bool joint_stops = true;
+  double stop_stiffness_Nmprad = 2000.0;
+  double stop_damping_Nmsprad = 20.0;
 };
 
 /// A vertical cylinder standing on the table (z = 0) of tau_b.
