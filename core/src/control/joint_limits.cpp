@@ -13,8 +13,8 @@ Status validate(const JointLimitAvoidance& p) noexcept {
 }
 
 Status joint_limit_torque(const BimanualModel& model, const Vec14& q, const JointLimitAvoidance& p,
-                          Vec14& a) noexcept {
-  a.setZero();
+                          Vec14& tau_0) noexcept {
+  tau_0.setZero();
   if (!ok(validate(p))) return Status::kInvalidArgument;
   if (!q.allFinite()) return Status::kNonFinite;
   if (p.gain == Scalar(0)) return Status::kOk;
@@ -24,7 +24,7 @@ Status joint_limit_torque(const BimanualModel& model, const Vec14& q, const Join
       const JointLimits& l = model.arm[arm].limits[j];
       const Scalar low = l.q_min + p.zone_rad - q(i);   // > 0: inside the lower zone
       const Scalar high = q(i) - (l.q_max - p.zone_rad);  // > 0: inside the upper zone
-      a(i) = p.gain * ((low > Scalar(0) ? low : Scalar(0)) - (high > Scalar(0) ? high : Scalar(0)));
+      tau_0(i) = p.gain * ((low > Scalar(0) ? low : Scalar(0)) - (high > Scalar(0) ? high : Scalar(0)));
     }
   }
   return Status::kOk;

@@ -471,9 +471,10 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
 
   // 3. the law (23)-(27), or gravity and load compensation with joint damping
   ControlOutput co;
-  // beyond the paper: the null space keeps the joints out of their limit zones (joint_limits.hpp)
-  if (!ok(joint_limit_torque(model_, in.q, params_.joint_limits, gains_.null_space_torque))) gains_.null_space_torque.setZero();
   if (run_law) {
+    // beyond the paper: the null space keeps the joints out of their limit zones (joint_limits.hpp)
+    if (!ok(joint_limit_torque(model_, in.q, params_.joint_limits, gains_.null_space_torque)))
+      gains_.null_space_torque.setZero();
     const Status c = control_tick(arms_[0], arms_[1], in.qd, reference_, gains_, params_.control, control_data_, co);
     out.status = c;
     if (c == Status::kFallback || c == Status::kNonFinite) {
