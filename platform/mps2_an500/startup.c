@@ -112,9 +112,7 @@ __attribute__((noreturn, used)) void coop_reset_continue(void) {
   memset(__bss_start, 0, (size_t)((char*)__bss_end - (char*)__bss_start));
 
   /* Paint the unused stack below the current frame, for the high-water mark and the guard band. */
-  uint32_t* sp;
-  __asm volatile("mov %0, sp" : "=r"(sp));
-  for (volatile uint32_t* p = __stack_start; p < sp - 16; ++p) *p = COOP_STACK_PAINT;
+  coop_platform_stack_repaint();
 
   /* MemManage, BusFault and UsageFault report as themselves instead of escalating to HardFault;
    * integer division by zero traps. */
@@ -144,33 +142,41 @@ __attribute__((naked, noreturn)) void Reset_Handler(void) {
 
 size_t coop_platform_stack_size(void) { return (size_t)((char*)__stack_top - (char*)__stack_start); }
 
-/* The readers of the painted stack open the guard region for the read (not on the control tick). */
+/* The readers and the painter of the stack open the guard region while they work (start-up and reports,
+ * not the control tick): stack_guard_open() returns whether it was on, stack_guard_restore() puts it back. */
+static int stack_guard_open(void) {
+  const int was_on = stack_guard_on;
+  if (was_on) stack_guard_enable(0);
+  return was_on;
+}
+
+static void stack_guard_restore(int was_on) {
+  if (was_on) stack_guard_enable(1);
+}
+
 size_t coop_platform_stack_used(void) {
-  const int guarded = stack_guard_on;
-  if (guarded) stack_guard_enable(0);
+  const int was_on = stack_guard_open();
   const uint32_t* p = __stack_start;
   while (p < __stack_top && *p == COOP_STACK_PAINT) ++p;
-  if (guarded) stack_guard_enable(1);
+  stack_guard_restore(was_on);
   return (size_t)((const char*)__stack_top - (const char*)p);
 }
 
 void coop_platform_stack_repaint(void) {
-  const int guarded = stack_guard_on;
-  if (guarded) stack_guard_enable(0);
+  const int was_on = stack_guard_open();
   uint32_t* sp;
   __asm volatile("mov %0, sp" : "=r"(sp));
-  for (volatile uint32_t* p = __stack_start; p < sp - 64; ++p) *p = COOP_STACK_PAINT;
-  if (guarded) stack_guard_enable(1);
+  for (volatile uint32_t* p = __stack_start; p < sp - 16; ++p) *p = COOP_STACK_PAINT;
+  stack_guard_restore(was_on);
 }
 
 int coop_platform_stack_guard_touched(void) {
-  const int guarded = stack_guard_on;
-  if (guarded) stack_guard_enable(0);
+  const int was_on = stack_guard_open();
   int touched = 0;
   for (const uint32_t* p = __stack_start; p < __stack_guard_end; ++p) {
     if (*p != COOP_STACK_PAINT) touched = 1;
   }
-  if (guarded) stack_guard_enable(1);
+  stack_guard_restore(was_on);
   return touched;
 }
 

@@ -139,12 +139,12 @@ class FriTransportRig final : public Transport {
 
 class SteppedCanCarrier final : public hal::can::CanCarrier {
  public:
-  SteppedCanCarrier(hal::can::CanCarrier& inner, tools::CanDriveSim*& drives) : inner_(inner), drives_(drives) {}
+  SteppedCanCarrier(hal::can::CanCarrier& inner, tools::CanDriveSim& drives) : inner_(inner), drives_(drives) {}
   Status send(const hal::can::CanFrame& frame) noexcept override { return inner_.send(frame); }
   Status receive(hal::can::CanFrame& frame, std::int64_t timeout_ns) noexcept override {
     const Status s = inner_.receive(frame, 0);
-    if (s != Status::kNotReady || drives_ == nullptr) return s;
-    const Status served = drives_->poll(0);
+    if (s != Status::kNotReady) return s;
+    const Status served = drives_.poll(0);
     if (!ok(served)) return served;
     return inner_.receive(frame, timeout_ns);
   }
@@ -152,18 +152,18 @@ class SteppedCanCarrier final : public hal::can::CanCarrier {
 
  private:
   hal::can::CanCarrier& inner_;
-  tools::CanDriveSim*& drives_;
+  tools::CanDriveSim& drives_;
 };
 
 class SteppedEthercatCarrier final : public hal::ethercat::EthercatCarrier {
  public:
-  SteppedEthercatCarrier(hal::ethercat::EthercatCarrier& inner, tools::EthercatDriveSim*& drives)
+  SteppedEthercatCarrier(hal::ethercat::EthercatCarrier& inner, tools::EthercatDriveSim& drives)
       : inner_(inner), drives_(drives) {}
   Status send(const std::uint8_t* bytes, std::size_t size) noexcept override { return inner_.send(bytes, size); }
   Status receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size, std::int64_t timeout_ns) noexcept override {
     const Status s = inner_.receive(bytes, capacity, size, 0);
-    if (s != Status::kNotReady || drives_ == nullptr) return s;
-    const Status served = drives_->poll(0);
+    if (s != Status::kNotReady) return s;
+    const Status served = drives_.poll(0);
     if (!ok(served)) return served;
     return inner_.receive(bytes, capacity, size, timeout_ns);
   }
@@ -172,7 +172,7 @@ class SteppedEthercatCarrier final : public hal::ethercat::EthercatCarrier {
 
  private:
   hal::ethercat::EthercatCarrier& inner_;
-  tools::EthercatDriveSim*& drives_;
+  tools::EthercatDriveSim& drives_;
 };
 
 /// Two UDP sockets on 127.0.0.1, each bound to a free port and connected to the other.
@@ -223,20 +223,21 @@ class FieldbusTransport final : public Transport {
         }
         master_bus_[b] = std::make_unique<hal::can::DatagramCanCarrier>(x);
         drive_bus_[b] = std::make_unique<hal::can::DatagramCanCarrier>(y);
-        stepped_bus_[b] = std::make_unique<SteppedCanCarrier>(*master_bus_[b], can_sim_raw_);
-        master[b] = stepped_bus_[b].get();
         drive[b] = drive_bus_[b].get();
+      }
+      tools::CanSimConfig sc;
+      sc.fd = fd;
+      can_sim_ = std::make_unique<tools::CanDriveSim>(*drives_, drive, sc);
+      can_sim_->power_on();
+      for (int b = 0; b < 2; ++b) {
+        stepped_bus_[b] = std::make_unique<SteppedCanCarrier>(*master_bus_[b], *can_sim_);
+        master[b] = stepped_bus_[b].get();
       }
       hal::can::CanopenLinkConfig lc;
       lc.fd = fd;
       lc.clock = &clock_;
       lc.heartbeat_timeout_cycles = 1000;
       can_link_ = std::make_unique<hal::can::CanopenLink>(master, lc);
-      tools::CanSimConfig sc;
-      sc.fd = fd;
-      can_sim_ = std::make_unique<tools::CanDriveSim>(*drives_, drive, sc);
-      can_sim_->power_on();
-      can_sim_raw_ = can_sim_.get();
       link = can_link_.get();
     } else {
       if (name == "ethercat-udp") {
@@ -265,15 +266,14 @@ class FieldbusTransport final : public Transport {
         master_ecat_ = master_raw_.get();
         drive_ecat_ = drive_raw_.get();
       }
-      stepped_ecat_ = std::make_unique<SteppedEthercatCarrier>(*master_ecat_, ecat_sim_raw_);
+      ecat_sim_ = std::make_unique<tools::EthercatDriveSim>(*drives_, *drive_ecat_);
+      ecat_sim_->mac = drive_mac_;
+      drives_->power_on();
+      stepped_ecat_ = std::make_unique<SteppedEthercatCarrier>(*master_ecat_, *ecat_sim_);
       hal::ethercat::EthercatLinkConfig lc;
       lc.clock = &clock_;
       lc.master_mac = master_mac_;
       ecat_link_ = std::make_unique<hal::ethercat::EthercatLink>(*stepped_ecat_, lc);
-      ecat_sim_ = std::make_unique<tools::EthercatDriveSim>(*drives_, *drive_ecat_);
-      ecat_sim_->mac = drive_mac_;
-      drives_->power_on();
-      ecat_sim_raw_ = ecat_sim_.get();
       link = ecat_link_.get();
     }
     port_ = std::make_unique<hal::cia402::Cia402RobotPort>(*link, port_config_);
@@ -330,7 +330,6 @@ class FieldbusTransport final : public Transport {
   std::unique_ptr<SteppedCanCarrier> stepped_bus_[2];
   std::unique_ptr<hal::can::CanopenLink> can_link_;
   std::unique_ptr<tools::CanDriveSim> can_sim_;
-  tools::CanDriveSim* can_sim_raw_ = nullptr;
   std::unique_ptr<hal::ethercat::DatagramEthercatCarrier> master_udp_, drive_udp_;
   std::unique_ptr<hal::ethercat::RawEthercatCarrier> master_raw_, drive_raw_;
   hal::ethercat::Mac master_mac_{{0x02, 0, 0, 0, 0, 0x01}}, drive_mac_{{0x02, 0, 0, 0, 0, 0x02}};
@@ -339,7 +338,6 @@ class FieldbusTransport final : public Transport {
   std::unique_ptr<SteppedEthercatCarrier> stepped_ecat_;
   std::unique_ptr<hal::ethercat::EthercatLink> ecat_link_;
   std::unique_ptr<tools::EthercatDriveSim> ecat_sim_;
-  tools::EthercatDriveSim* ecat_sim_raw_ = nullptr;
   std::unique_ptr<hal::cia402::Cia402RobotPort> port_;
 };
 
