@@ -113,7 +113,11 @@ void check_fieldbus_counters(const ExperimentResult& r) {
   CHECK_EQUAL(0u, count(s, "missed_commands"));
   CHECK_EQUAL(0u, count(s, "drive_limit_violations"));
   CHECK(count(s, "plant_steps") > 15000u);  // the plant advanced under the drives' torque the whole run
+  CHECK_EQUAL(0u, count(s.at("lockstep"), "lost_in_transit"));
+  CHECK_EQUAL(0u, count(s.at("lockstep"), "simulated_waits"));  // no receive ever ran into its deadline
+  CHECK_EQUAL(0u, count(s, "simulated_overruns"));
   if (s.contains("can")) {
+    CHECK_EQUAL(0u, count(s.at("can"), "missing_inputs"));
     const nlohmann::json& c = s.at("can");
     CHECK_EQUAL(0u, count(c, "late_frames"));
     CHECK_EQUAL(0u, count(c, "malformed_frames"));

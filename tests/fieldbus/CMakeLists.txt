@@ -5,13 +5,8 @@ endif()
 coop_add_test(coop_test_cia402 SOURCES test_cia402.cpp LIBS coop::hal_cia402)
 coop_add_test(coop_test_fieldbus_codecs SOURCES test_fieldbus_codecs.cpp LIBS coop::hal_can coop::hal_ethercat)
 if(TARGET coop_cia402_drive_sim)
-  find_package(Threads REQUIRED)
   coop_add_test(coop_test_fieldbus_transport SOURCES test_fieldbus_transport.cpp
-    LIBS coop_cia402_drive_sim Threads::Threads TIMEOUT 600)
+    LIBS coop_cia402_drive_sim TIMEOUT 600)
   # The end-to-end suite binds UDP ports 34980-35030 on 127.0.0.1: never two at once.
   set_tests_properties(coop_test_fieldbus_transport PROPERTIES RESOURCE_LOCK coop_fieldbus_udp)
-  # Its drives run on their own thread against real deadlines (10-20 ms in the fault tests): on a 2-core
-  # machine a CPU-heavy suite beside it (the sanitizer build's closed-loop runs) once made a drive thread
-  # late beyond them (LateFramesAreRejectedAndCounted). It runs alone.
-  set_tests_properties(coop_test_fieldbus_transport PROPERTIES RUN_SERIAL TRUE)
 endif()

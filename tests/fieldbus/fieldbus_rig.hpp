@@ -1,21 +1,21 @@
 // A test rig: the robot port over a transport (CANopen on socketpairs, EtherCAT-style on UDP loopback or
-// AF_PACKET on lo) against the simulated drives in a server thread, and the in-process reference
-// (SimRobotPort on the same plant type). Bounded everywhere: every loop has a cycle cap.
+// AF_PACKET on lo) against the simulated drives in lock-step on simulated time (coop/tools/lockstep.hpp:
+// no drive thread, deadlines and injected delays in simulated nanoseconds, so a run's verdict never
+// depends on the machine's scheduling), and the in-process reference (SimRobotPort on the same plant
+// type). Bounded everywhere: every loop has a cycle cap.
 #pragma once
 
-#include <atomic>
 #include <cstdio>
 #include <cmath>
 #include <memory>
-#include <thread>
 
 #include "coop/hal/can/socket_carriers.hpp"
-#include "coop/hal/cia402/posix_clock.hpp"
 #include "coop/hal/ethercat/socket_carriers.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "coop/model/algorithms.hpp"
 #include "coop/tools/cia402_drive_sim.hpp"
+#include "coop/tools/lockstep.hpp"
 
 namespace fieldbus_test {
 
@@ -94,15 +94,16 @@ inline void run_reference(std::size_t cycles, Vec14* q_out, bool quantized = fal
 
 enum class Transport { kCanFd, kCanClassic, kEthercatUdp, kEthercatRaw };
 
-/// Master + simulated drives for one transport.
+/// Master + simulated drives for one transport, in lock-step on `clock`.
 struct Rig {
   Transport transport;
-  cia402::PosixMonotonicClock clock;
+  tools::SimulatedClock clock;
   std::unique_ptr<sim::ModelPlant> plant = std::make_unique<sim::ModelPlant>();
   cia402::Cia402PortConfig port_config = cia402::lwr4_config();
   tools::FaultPlan faults;
   // CAN
   std::unique_ptr<can::DatagramCanCarrier> master_bus[2], drive_bus[2];
+  std::unique_ptr<tools::LockstepCan> can_lockstep;
   std::unique_ptr<can::CanopenLink> can_link;
   std::unique_ptr<tools::CanDriveSim> can_sim;
   // EtherCAT
@@ -110,13 +111,13 @@ struct Rig {
   std::unique_ptr<ethercat::RawEthercatCarrier> master_raw, drive_raw;
   ethercat::EthercatCarrier* master_ecat = nullptr;
   ethercat::EthercatCarrier* drive_ecat = nullptr;
+  std::unique_ptr<tools::LockstepEthercat> ecat_lockstep;
   std::unique_ptr<ethercat::EthercatLink> ecat_link;
   std::unique_ptr<tools::EthercatDriveSim> ecat_sim;
 
   std::unique_ptr<tools::SimDrives> drives;
   std::unique_ptr<cia402::Cia402RobotPort> port;
-  std::atomic<bool> stop{false};
-  std::thread server;
+  sim::Plant* drives_plant = nullptr;  ///< the plant behind the drives (nullptr: `plant`)
   bool available = false;
   std::int64_t timeout_ns = 200'000'000;
   std::uint32_t max_bad = 10;
@@ -127,7 +128,9 @@ struct Rig {
   bool open(std::uint16_t udp_base = 0) {
     (void)plant->configure(scene());
     (void)plant->reset(home());
-    drives = std::make_unique<tools::SimDrives>(*plant, port_config.scaling, faults);
+    drives = std::make_unique<tools::SimDrives>(drives_plant != nullptr ? *drives_plant : *plant, port_config.scaling,
+                                                faults, &clock);
+    port_config.pacer = &clock;  // each read() starts at the next 1 ms boundary of simulated time
     cia402::ProcessDataLink* link = nullptr;
     if (transport == Transport::kCanFd || transport == Transport::kCanClassic) {
       const bool fd = transport == Transport::kCanFd;
@@ -139,15 +142,17 @@ struct Rig {
       }
       can::CanCarrier* mb[2] = {master_bus[0].get(), master_bus[1].get()};
       can::CanCarrier* db[2] = {drive_bus[0].get(), drive_bus[1].get()};
+      can_lockstep = std::make_unique<tools::LockstepCan>(mb, db, 2, clock);
       can::CanopenLinkConfig lc;
       lc.fd = fd;
       lc.clock = &clock;
       lc.receive_timeout_ns = timeout_ns;
       lc.heartbeat_timeout_cycles = 1000;
-      can_link = std::make_unique<can::CanopenLink>(mb, lc);
+      can_link = std::make_unique<can::CanopenLink>(can_lockstep->masters(), lc);
       tools::CanSimConfig sc;
       sc.fd = fd;
-      can_sim = std::make_unique<tools::CanDriveSim>(*drives, db, sc);
+      can_sim = std::make_unique<tools::CanDriveSim>(*drives, can_lockstep->drives(), sc);
+      can_lockstep->attach(*can_sim);
       can_sim->power_on();
       link = can_link.get();
     } else {
@@ -172,18 +177,14 @@ struct Rig {
       lc.clock = &clock;
       lc.receive_timeout_ns = timeout_ns;
       lc.max_bad_cycles = max_bad;
-      ecat_link = std::make_unique<ethercat::EthercatLink>(*master_ecat, lc);
-      ecat_sim = std::make_unique<tools::EthercatDriveSim>(*drives, *drive_ecat);
+      ecat_lockstep = std::make_unique<tools::LockstepEthercat>(*master_ecat, *drive_ecat, clock);
+      ecat_link = std::make_unique<ethercat::EthercatLink>(ecat_lockstep->master(), lc);
+      ecat_sim = std::make_unique<tools::EthercatDriveSim>(*drives, ecat_lockstep->drive());
+      ecat_lockstep->attach(*ecat_sim);
       drives->power_on();
       link = ecat_link.get();
     }
     port = std::make_unique<cia402::Cia402RobotPort>(*link, port_config);
-    server = std::thread([this] {
-      for (long k = 0; k < 20'000'000 && !stop.load(std::memory_order_relaxed); ++k) {
-        const Status s = can_sim ? can_sim->poll(2'000'000) : ecat_sim->poll(2'000'000);
-        if (s == Status::kWrongState) break;
-      }
-    });
     available = true;
     return ok(port->start());
   }
@@ -207,9 +208,9 @@ struct Rig {
     return false;
   }
 
-  ~Rig() {
-    stop = true;
-    if (server.joinable()) server.join();
+  /// Frames sent but not readable within the real-time transit bound (lockstep.hpp); must stay 0.
+  [[nodiscard]] std::uint64_t lost_in_transit() const {
+    return can_lockstep ? can_lockstep->stats().lost_in_transit : ecat_lockstep->stats().lost_in_transit;
   }
 };
 

@@ -1,11 +1,15 @@
-// End to end over each transport against the simulated drives: the scenario ends where the in-process
-// simulation ends (tolerance below), faults reach the safe state within the configured cycles, and no
-// drive ever receives a torque beyond its joint's limit.
+// End to end over each transport against the simulated drives, in lock-step on simulated time
+// (coop/tools/lockstep.hpp): the scenario ends where the in-process simulation ends (tolerance below),
+// faults reach the safe state in exactly the configured cycles, no drive ever receives a torque beyond its
+// joint's limit, and neither a stalled host nor the machine's load changes any of it.
 #include "fieldbus_rig.hpp"
 #include "test_helpers.hpp"
 
+#include <time.h>
+
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 using namespace fieldbus_test;
 
@@ -22,7 +26,35 @@ constexpr std::size_t kScenarioCycles = 300;
 constexpr double kToleranceRad = 5e-4;
 const double kQuantizedToleranceRad = 0.5 / cia402::JointScaling{}.increments_per_rad + 1e-9;
 
-double run_scenario(Rig& rig, const Vec14* reference, const Vec14* quantized, double& worst_quantized) {
+/// Sleep in real time (a stalled host: preempted, page faults, a loaded sanitizer build beside it).
+void stall_real_time(long ns) {
+  timespec ts{0, ns};
+  while (nanosleep(&ts, &ts) != 0) {
+  }
+}
+
+/// The drives' plant, stalled in real time in one step: the drives answer 30 ms of wall time late, inside
+/// the master's receive window (10 ms): a thread-served drive would have missed its deadline.
+class StallingPlant final : public sim::Plant {
+ public:
+  StallingPlant(sim::Plant& inner, std::uint64_t stall_step) : inner_(inner), stall_step_(stall_step) {}
+  Status reset(const Vec14& q) noexcept override { return inner_.reset(q); }
+  Status set_plate_force(const sim::PlateForce& f) noexcept override { return inner_.set_plate_force(f); }
+  Status step(const Vec14& tau) noexcept override {
+    if (steps_++ == stall_step_) stall_real_time(30'000'000);
+    return inner_.step(tau);
+  }
+  const sim::PlantState& state() const noexcept override { return inner_.state(); }
+  const char* name() const noexcept override { return "stalling"; }
+
+ private:
+  sim::Plant& inner_;
+  std::uint64_t stall_step_;
+  std::uint64_t steps_ = 0;
+};
+
+double run_scenario(Rig& rig, const Vec14* reference, const Vec14* quantized, double& worst_quantized,
+                    Vec14* trajectory = nullptr) {
   Law law;
   RobotState s;
   double worst = 0.0;
@@ -43,6 +75,7 @@ double run_scenario(Rig& rig, const Vec14* reference, const Vec14* quantized, do
       q << s.arm[0].q, s.arm[1].q;
       worst = std::max(worst, (q - reference[k - 1]).cwiseAbs().maxCoeff());
       worst_quantized = std::max(worst_quantized, (q - quantized[k - 1]).cwiseAbs().maxCoeff());
+      if (trajectory != nullptr) trajectory[k - 1] = q;
     }
     RobotCommand c;
     c.tau = law(s, k);
@@ -84,18 +117,13 @@ void end_to_end(Transport t, std::uint16_t udp_port, const char* name) {
   std::printf("\n  %s: worst |q - q_in_process| = %.3g rad, vs quantized in-process %.3g rad, %zu cycles\n", name,
               worst, worst_quantized, kScenarioCycles);
   CHECK(worst <= kToleranceRad);
-  // "The transport adds nothing" holds for a run whose frames all arrived in their cycle. On a loaded host a
-  // drive thread can miss a cycle's deadline (the link counts it): the run then differs from the lock-step
-  // reference by that held cycle, and only the documented tolerance above applies.
+  // In lock-step every frame arrives in its cycle, so the transport adds nothing to the quantized run.
   std::uint64_t off_time = 0;
   if (rig.can_link) off_time = rig.can_link->stats().missing_inputs + rig.can_link->stats().late_frames;
   if (rig.ecat_link) off_time = rig.ecat_link->stats().bad_cycles + rig.ecat_link->stats().late_frames;
-  if (off_time == 0) {
-    CHECK(worst_quantized <= kQuantizedToleranceRad);
-  } else {
-    std::printf("  %s: %llu frames off time (host load): strict comparison skipped\n", name,
-                static_cast<unsigned long long>(off_time));
-  }
+  CHECK_EQUAL(0u, off_time);
+  CHECK_EQUAL(0u, rig.lost_in_transit());
+  CHECK(worst_quantized <= kQuantizedToleranceRad);
   check_torque_never_beyond_limits(rig);
   CHECK(rig.drives->plant_steps() >= kScenarioCycles - 1);
 }
@@ -130,6 +158,56 @@ TEST(FieldbusEndToEnd, RealPfCanSocketWhereAVcanInterfaceExists) {
   CHECK_EQUAL(f.id, g.id);
   CHECK_EQUAL(f.len, g.len);
   MEMCMP_EQUAL(f.data, g.data, f.len);
+}
+
+// ---- Lock-step ----------------------------------------------------------------------------------------
+
+TEST_GROUP(FieldbusLockstep){};
+
+TEST(FieldbusLockstep, TheSimulatedPacerKeepsItsGridAndSkipsOverrunPeriods) {
+  tools::SimulatedClock clock(1'000'000);
+  CHECK_EQUAL(0, clock.now_ns());
+  clock.wait_next_cycle();
+  CHECK_EQUAL(1'000'000, clock.now_ns());
+  clock.advance_to(1'200'000);  // work inside the period: the next cycle still starts on the grid
+  clock.wait_next_cycle();
+  CHECK_EQUAL(2'000'000, clock.now_ns());
+  clock.advance_to(12'500'000);  // a 9.5 ms deadline wait in the cycle due at 3 ms: 4..12 ms are gone
+  clock.advance_to(5'000'000);   // time never goes back
+  CHECK_EQUAL(12'500'000, clock.now_ns());
+  clock.wait_next_cycle();       // the overrun cycle starts late, at once
+  CHECK_EQUAL(12'500'000, clock.now_ns());
+  CHECK_EQUAL(9u, clock.overruns());
+  clock.wait_next_cycle();
+  CHECK_EQUAL(13'000'000, clock.now_ns());
+  CHECK_EQUAL(4u, clock.cycles());
+}
+
+TEST(FieldbusLockstep, AStalledHostChangesNothingAndRunsRepeatBitForBit) {
+  make_references();
+  // q after each of the first kScenarioCycles - 1 commands (the last command's result is not read)
+  Vec14 first[kScenarioCycles - 1], stalled[kScenarioCycles - 1];
+  for (Transport t : {Transport::kCanClassic, Transport::kEthercatUdp}) {
+    double wq = 0.0;
+    {
+      Rig rig(t);
+      rig.timeout_ns = 10'000'000;
+      CHECK(rig.open(34995));
+      (void)run_scenario(rig, g_reference, g_quantized, wq, first);
+    }
+    Rig rig(t);
+    rig.timeout_ns = 10'000'000;
+    StallingPlant stalling(*rig.plant, 150);
+    rig.drives_plant = &stalling;
+    CHECK(rig.open(34996));
+    (void)run_scenario(rig, g_reference, g_quantized, wq, stalled);
+    // Bit for bit: the drives' answers, the deadlines and the plant do not see the 30 ms of wall time.
+    CHECK(rig.drives->plant_steps() > 150);
+    CHECK_EQUAL(0, std::memcmp(first, stalled, sizeof first));
+    CHECK_EQUAL(0u, rig.lost_in_transit());
+    if (rig.can_link) CHECK_EQUAL(0u, rig.can_link->stats().missing_inputs + rig.can_link->stats().late_frames);
+    if (rig.ecat_link) CHECK_EQUAL(0u, rig.ecat_link->stats().bad_cycles + rig.ecat_link->stats().late_frames);
+  }
 }
 
 // ---- Faults ------------------------------------------------------------------------------------------
@@ -169,9 +247,10 @@ void drive_fault(Transport t, std::uint16_t port) {
   const auto reason = rig.port->safe_reason();
   CHECK(reason == cia402::SafeReason::kDriveFault || reason == cia402::SafeReason::kLinkFault);
   CHECK_EQUAL(10u, rig.port->safe_drive());
-  // The fault was raised in sim cycle 400 (= the port's cycle 400): the safe state within one cycle.
+  // The fault was raised in sim cycle 400 (= the port's cycle 400) and reported in that cycle's answers
+  // (EMCY on CAN, the statusword's fault bit on both): the safe state in the same cycle.
   CHECK(start < 400);
-  CHECK(rig.port->safe_cycle() <= 401);
+  CHECK_EQUAL(400u, rig.port->safe_cycle());
   // The other drives are quick-stopped with zero torque.
   Law law;
   RobotState s;
@@ -205,11 +284,11 @@ void lost_burst(Transport t, std::uint16_t port, std::uint32_t burst, bool expec
     const auto r = rig.port->safe_reason();
     CHECK(r == cia402::SafeReason::kLostInputs || r == cia402::SafeReason::kLinkFault);
     // 5 tolerated, the 6th lost cycle (300 + 5) is one too many.
-    CHECK(rig.port->safe_cycle() <= 300 + 5 + 1);
-    CHECK(rig.port->safe_cycle() >= 300 + 5);
+    CHECK_EQUAL(300u + 5u, rig.port->safe_cycle());
   } else {
     CHECK(rig.port->phase() == cia402::PortPhase::kOperational);
   }
+  CHECK_EQUAL(0u, rig.lost_in_transit());
   check_torque_never_beyond_limits(rig);
 }
 
@@ -261,8 +340,17 @@ TEST(FieldbusFaults, LateFramesAreRejectedAndCounted) {
     CHECK(rig.bring_up());
     run_until_safe(rig, 400);
     CHECK(rig.port->phase() == cia402::PortPhase::kOperational);
-    const std::uint64_t late = rig.can_link ? rig.can_link->stats().late_frames : rig.ecat_link->stats().late_frames;
-    CHECK(late >= 1);
+    // On simulated time the 3 late cycles are exact: each one's answers miss the 10 ms deadline and arrive
+    // 15 ms after it, in a later cycle, where the link counts and drops them. CAN FD: one TPDO per drive.
+    if (rig.can_link) {
+      CHECK_EQUAL(3u * cia402::kDrives, rig.can_link->stats().late_frames);
+      CHECK_EQUAL(3u * cia402::kDrives, rig.can_link->stats().missing_inputs);
+    } else {
+      CHECK_EQUAL(3u, rig.ecat_link->stats().late_frames);
+      CHECK_EQUAL(3u, rig.ecat_link->stats().lost_frames);
+      CHECK_EQUAL(3u, rig.ecat_link->stats().bad_cycles);
+    }
+    CHECK_EQUAL(0u, rig.lost_in_transit());
     check_torque_never_beyond_limits(rig);
   }
 }

@@ -7,10 +7,6 @@ if(TARGET coop_fri_krc)
   # lock-step against the emulated KRC (simulated time; slow only in the sanitizer build)
   coop_add_test(coop_test_fri_port SOURCES test_fri_port.cpp LIBS coop_fri_krc TIMEOUT 900)
   coop_add_test(coop_test_fri_loss SOURCES test_fri_loss.cpp LIBS coop_fri_krc TIMEOUT 900)
-  # Real sockets on 127.0.0.1 (ephemeral ports), the KRC paced at 1 kHz on a thread, ~10 s. Real time
-  # needs an optimized build: the Debug + sanitizer build cannot keep a 1 ms cycle, so it has no such test.
-  string(TOUPPER "${CMAKE_BUILD_TYPE}" _fri_build_type)
-  if(NOT COOP_SANITIZERS AND _fri_build_type MATCHES "^(RELEASE|RELWITHDEBINFO|MINSIZEREL)$")
-    coop_add_test(coop_test_fri_loopback SOURCES test_fri_loopback.cpp LIBS coop_fri_krc TIMEOUT 120)
-  endif()
+  # Real sockets on 127.0.0.1 (ephemeral ports), stepped on simulated time: deterministic in every build.
+  coop_add_test(coop_test_fri_loopback SOURCES test_fri_loopback.cpp LIBS coop_fri_krc TIMEOUT 900)
 endif()

@@ -1,16 +1,19 @@
-// End to end over real sockets on loopback (127.0.0.1): the emulated KRC runs paced at 1 kHz on its own
-// thread; the controller runs over the FRI port and the UDP transport, unchanged. The same short
-// scenario runs in-process on the simulation port (same model plant, same person); the final errors must
-// agree within the tolerance of docs/fri.md ("End-to-end tolerance").
+// End to end over real sockets on loopback (127.0.0.1): every datagram passes the kernel between the
+// remote's FriUdpTransport and the emulated KRC's KrcUdpDriver, stepped on simulated time
+// (SteppedUdpTransport: the KRC ticks when the remote waits past the cycle boundary), so the run is
+// deterministic and independent of the machine's load; the controller runs over the FRI port, unchanged,
+// with the KRC's and the port's default supervision limits. The same short scenario runs in-process on
+// the simulation port (same model plant, same person); the final errors must agree within the tolerance
+// of docs/fri.md ("End-to-end tolerance"). Paced real-time figures: fri-latency (docs/fri.md).
 #include <CppUTest/TestHarness.h>
 
 #include <cstdio>
-#include <thread>
 
 #include "coop/hal/fri/fri_udp_transport.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "fri_rig.hpp"
 #include "krc_udp.hpp"
+#include "stepped_udp_transport.hpp"
 
 using namespace coop;
 using namespace coop::hal;
@@ -18,7 +21,7 @@ using namespace coop::hal;
 namespace {
 
 // Tolerances (docs/fri.md): the FRI run differs from the in-process one by float32 positions, velocities
-// differentiated from them, the KRC's start-up hold and the odd late answer under machine load.
+// differentiated from them and the KRC's start-up hold.
 constexpr double kFinalPositionTolerance_m = 0.005;
 constexpr double kGoalErrorTolerance_m = 0.005;
 
@@ -52,15 +55,7 @@ TEST(FriLoopback, TheControllerOverFriTracksTheInProcessScenario) {
   std::unique_ptr<hal::sim::ModelPlant> plant(new hal::sim::ModelPlant);
   CHECK(ok(plant->configure(scene)));
   std::unique_ptr<fri_sim::KrcEmulator> krc(new fri_sim::KrcEmulator);
-  // This machine is shared and its kernel is not real-time: threads stall for several ms now and then
-  // even under SCHED_FIFO. A real KRC would drop to MONITOR after such a stall (miss rate over 10 %) and
-  // the start-up would need 100 clean packets again. The test relaxes the KRC's quality limits and the
-  // port's bad-cycle limit so that a stall costs a few answers, not the run (docs/fri.md); the defaults
-  // are for a real-time host and are what the lock-step fault tests check.
-  fri_sim::KrcEmulatorConfig krc_config;
-  krc_config.quality.bad_miss = 0.5;
-  krc_config.quality.bad_latency = 5.0;
-  CHECK(ok(krc->configure(*plant, scene.model, krc_config)));
+  CHECK(ok(krc->configure(*plant, scene.model, fri_sim::KrcEmulatorConfig{})));
   CHECK(ok(krc->reset(coop::test::home_q(scene.model))));
   coop::test::Guide guide;
   guide.start = plant->state().plate_b.p;
@@ -71,31 +66,19 @@ TEST(FriLoopback, TheControllerOverFriTracksTheInProcessScenario) {
     a.local_address = "127.0.0.1";
     a.local_port = 0;  // any free port: several test runs may share the machine
   }
-  fri::FriUdpTransport transport;
-  CHECK(ok(transport.open(uc)));
+  fri::FriUdpTransport remote;
+  CHECK(ok(remote.open(uc)));
   fri_sim::KrcUdpConfig kc;
-  kc.remote_port[0] = transport.local_port(0);
-  kc.remote_port[1] = transport.local_port(1);
+  kc.remote_port[0] = remote.local_port(0);
+  kc.remote_port[1] = remote.local_port(1);
   fri_sim::KrcUdpDriver driver;
   CHECK(ok(driver.open(kc)));
-  std::atomic<bool> stop{false};
-  Status krc_status = Status::kOk;
-  // Both loops real-time (SCHED_FIFO) when permitted, as on the real setup: the machine is shared.
-  std::thread krc_thread([&] {
-    (void)fri_sim::request_realtime(80);
-    krc_status = driver.run(*krc, 40000, &stop);  // at most 40 s
-  });
-  const bool realtime = fri_sim::request_realtime(70);
+  fri_sim::SteppedUdpTransport transport(*krc, driver, remote);
 
-  fri::FriPortConfig port_config;
-  port_config.max_consecutive_bad_cycles = 200;
-  fri::FriRobotPort port(transport, port_config);
+  fri::FriRobotPort port(transport, fri::FriPortConfig{});
   auto c_fri = coop::test::make_controller(scene.model);
   const coop::test::ScenarioResult r = coop::test::run_scenario(port, *c_fri, guide);
-  stop = true;
-  krc_thread.join();
-  if (realtime) fri_sim::release_realtime();
-  CHECK(ok(krc_status));
+  CHECK(ok(transport.last_tick_status()));
 
   std::printf("\n  in-process: %d ticks, final p_a (%.4f %.4f %.4f), goal error %.2f mm, max e_rp %.2f mm\n",
               r_ref.ticks, r_ref.final_p_a.x(), r_ref.final_p_a.y(), r_ref.final_p_a.z(),
@@ -110,8 +93,12 @@ TEST(FriLoopback, TheControllerOverFriTracksTheInProcessScenario) {
                 (unsigned long long)k.timeouts, (unsigned long long)k.bad_cycles, k.max_consecutive_bad,
                 (unsigned long long)k.krc_missed, krc->stats(a).max_latency_s * 1e3);
   }
-  std::printf("  KRC driver: %llu cycles, %llu overruns, SCHED_FIFO %s\n", (unsigned long long)driver.stats().cycles,
-              (unsigned long long)driver.stats().overruns, realtime ? "yes" : "no");
+  const fri_sim::SteppedUdpStats& u = transport.stats();
+  std::printf("  UDP: %llu KRC ticks, measurements %llu sent %llu received, commands %llu sent %llu received, "
+              "%llu lost in transit\n",
+              (unsigned long long)u.krc_ticks, (unsigned long long)u.measurements_sent,
+              (unsigned long long)u.measurements_received, (unsigned long long)u.commands_sent,
+              (unsigned long long)u.commands_received, (unsigned long long)u.lost_in_transit);
 
   CHECK(r.reached_commanding);
   CHECK(r.completed);
@@ -119,7 +106,15 @@ TEST(FriLoopback, TheControllerOverFriTracksTheInProcessScenario) {
   CHECK((r.final_p_a - r_ref.final_p_a).norm() < kFinalPositionTolerance_m);
   CHECK(std::fabs(r.final_goal_error - r_ref.final_goal_error) < kGoalErrorTolerance_m);
   CHECK(r.max_rel_error < 5e-3);
+  // Every datagram crossed the sockets, none late or lost: the verdict does not depend on the scheduler.
+  CHECK_EQUAL(0u, u.lost_in_transit);
+  CHECK_EQUAL(u.measurements_sent, u.measurements_received);
+  CHECK_EQUAL(u.commands_sent, u.commands_received);
   for (std::size_t a = 0; a < 2; ++a) {
+    CHECK_EQUAL(0u, port.counters(a).lost);
+    CHECK_EQUAL(0u, port.counters(a).late);
+    CHECK_EQUAL(0u, port.counters(a).timeouts);
+    CHECK_EQUAL(0u, krc->stats(a).cmd_missing);
     CHECK_EQUAL(0u, krc->stats(a).cmd_invalid);
     CHECK_EQUAL(0u, krc->stats(a).limit_violations);
     CHECK_EQUAL(0u, krc->stats(a).position_jumps);

@@ -19,10 +19,13 @@ std::int64_t monotonic_ns() noexcept {
 
 // ---- SimDrives -------------------------------------------------------------------------------------------
 
-SimDrives::SimDrives(sim::Plant& plant, const cia402::JointScaling* scaling, const FaultPlan& faults) noexcept
-    : plant_(plant), faults_(faults) {
+SimDrives::SimDrives(sim::Plant& plant, const cia402::JointScaling* scaling, const FaultPlan& faults,
+                     cia402::MonotonicClock* clock) noexcept
+    : plant_(plant), clock_(clock), faults_(faults) {
   for (std::size_t i = 0; i < kDrives; ++i) scaling_[i] = scaling[i];
 }
+
+std::int64_t SimDrives::now_ns() noexcept { return clock_ != nullptr ? clock_->now_ns() : monotonic_ns(); }
 
 void SimDrives::power_on() noexcept {
   for (std::size_t i = 0; i < kDrives; ++i) {
@@ -102,14 +105,14 @@ void CanDriveSim::power_on() noexcept {
 void CanDriveSim::send(std::size_t bus, const can::CanFrame& f, bool late) noexcept {
   if (late) {
     if (late_count_ < sizeof late_ / sizeof late_[0])
-      late_[late_count_++] = Late{monotonic_ns() + drives_.faults().late_delay_ns, bus, f};
+      late_[late_count_++] = Late{drives_.now_ns() + drives_.faults().late_delay_ns, bus, f};
     return;
   }
   (void)buses_[bus]->send(f);
 }
 
 void CanDriveSim::flush_late(bool all) noexcept {
-  const std::int64_t now = monotonic_ns();
+  const std::int64_t now = drives_.now_ns();
   std::size_t kept = 0;
   for (std::size_t k = 0; k < late_count_; ++k) {
     if (all || late_[k].due_ns <= now) (void)buses_[late_[k].bus]->send(late_[k].frame);
@@ -171,7 +174,7 @@ Status CanDriveSim::poll(std::int64_t timeout_ns) noexcept {
   pollfd fds[can::kMaxBuses];
   for (std::size_t b = 0; b < config_.buses; ++b) fds[b] = pollfd{buses_[b]->native_handle(), POLLIN, 0};
   if (late_count_ > 0) {
-    const std::int64_t wait = late_[0].due_ns - monotonic_ns();
+    const std::int64_t wait = late_[0].due_ns - drives_.now_ns();
     if (wait < timeout_ns) timeout_ns = wait > 0 ? wait : 0;
   }
   timespec ts{timeout_ns / 1'000'000'000, timeout_ns % 1'000'000'000};
@@ -210,13 +213,13 @@ Status CanDriveSim::poll(std::int64_t timeout_ns) noexcept {
 
 Status EthercatDriveSim::poll(std::int64_t timeout_ns) noexcept {
   if (held_due_ns_ >= 0) {
-    const std::int64_t wait = held_due_ns_ - monotonic_ns();
+    const std::int64_t wait = held_due_ns_ - drives_.now_ns();
     if (wait < timeout_ns) timeout_ns = wait > 0 ? wait : 0;
   }
   std::uint8_t buf[hal::ethercat::kEthernetFrameBytes + 64];
   std::size_t n = 0;
   const Status r = carrier_.receive(buf, sizeof buf, n, timeout_ns);
-  if (held_due_ns_ >= 0 && monotonic_ns() >= held_due_ns_) {
+  if (held_due_ns_ >= 0 && drives_.now_ns() >= held_due_ns_) {
     (void)carrier_.send(held_, held_size_);
     held_due_ns_ = -1;
   }
@@ -242,7 +245,7 @@ Status EthercatDriveSim::poll(std::int64_t timeout_ns) noexcept {
     if (held_due_ns_ >= 0) (void)carrier_.send(held_, held_size_);  // the previous late one goes now
     for (std::size_t k = 0; k < m; ++k) held_[k] = out[k];
     held_size_ = m;
-    held_due_ns_ = monotonic_ns() + fp.late_delay_ns;
+    held_due_ns_ = drives_.now_ns() + fp.late_delay_ns;
     return Status::kOk;
   }
   return carrier_.send(out, m);

@@ -12,13 +12,13 @@
 #include "coop/hal/can/canopen.hpp"
 #include "coop/hal/can/socket_carriers.hpp"
 #include "coop/hal/cia402/cia402_port.hpp"
-#include "coop/hal/cia402/posix_clock.hpp"
 #include "coop/hal/ethercat/ethercat.hpp"
 #include "coop/hal/ethercat/socket_carriers.hpp"
 #include "coop/hal/fri/fri_robot_port.hpp"
 #include "coop/hal/fri/fri_udp_transport.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "coop/tools/cia402_drive_sim.hpp"
+#include "coop/tools/lockstep.hpp"
 #include "krc_emulator.hpp"
 #include "krc_udp.hpp"
 #include "stepped_udp_transport.hpp"
@@ -133,47 +133,9 @@ class FriTransportRig final : public Transport {
 
 // --- fieldbus -------------------------------------------------------------------------------------------------
 //
-// Stepped carriers: before the master waits for a frame, the simulated drives serve every frame that has
-// reached them (RPDOs, SYNC, the EtherCAT frame), so their answers are in the master's socket when it
-// looks; nothing else changes in the links.
-
-class SteppedCanCarrier final : public hal::can::CanCarrier {
- public:
-  SteppedCanCarrier(hal::can::CanCarrier& inner, tools::CanDriveSim& drives) : inner_(inner), drives_(drives) {}
-  Status send(const hal::can::CanFrame& frame) noexcept override { return inner_.send(frame); }
-  Status receive(hal::can::CanFrame& frame, std::int64_t timeout_ns) noexcept override {
-    const Status s = inner_.receive(frame, 0);
-    if (s != Status::kNotReady) return s;
-    const Status served = drives_.poll(0);
-    if (!ok(served)) return served;
-    return inner_.receive(frame, timeout_ns);
-  }
-  int native_handle() const noexcept override { return inner_.native_handle(); }
-
- private:
-  hal::can::CanCarrier& inner_;
-  tools::CanDriveSim& drives_;
-};
-
-class SteppedEthercatCarrier final : public hal::ethercat::EthercatCarrier {
- public:
-  SteppedEthercatCarrier(hal::ethercat::EthercatCarrier& inner, tools::EthercatDriveSim& drives)
-      : inner_(inner), drives_(drives) {}
-  Status send(const std::uint8_t* bytes, std::size_t size) noexcept override { return inner_.send(bytes, size); }
-  Status receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size, std::int64_t timeout_ns) noexcept override {
-    const Status s = inner_.receive(bytes, capacity, size, 0);
-    if (s != Status::kNotReady) return s;
-    const Status served = drives_.poll(0);
-    if (!ok(served)) return served;
-    return inner_.receive(bytes, capacity, size, timeout_ns);
-  }
-  bool with_ethernet() const noexcept override { return inner_.with_ethernet(); }
-  int native_handle() const noexcept override { return inner_.native_handle(); }
-
- private:
-  hal::ethercat::EthercatCarrier& inner_;
-  tools::EthercatDriveSim& drives_;
-};
+// In lock-step on simulated time (coop/tools/lockstep.hpp): before the master waits for a frame, the
+// simulated drives serve every frame that has reached them (RPDOs, SYNC, the EtherCAT frame), so their
+// answers are in the master's socket when it looks; the links' deadlines run on the simulated clock.
 
 /// Two UDP sockets on 127.0.0.1, each bound to a free port and connected to the other.
 bool udp_pair(int& a, int& b) {
@@ -208,8 +170,9 @@ class FieldbusTransport final : public Transport {
   bool open(const std::string& name, hal::sim::Plant& plant, hal::CyclePacer* pacer, std::string& error) {
     name_ = name;
     port_config_ = hal::cia402::lwr4_config();
-    port_config_.pacer = pacer;
-    drives_ = std::make_unique<tools::SimDrives>(plant, port_config_.scaling, tools::FaultPlan{});
+    clock_.set_real_time_pacer(pacer);
+    port_config_.pacer = &clock_;
+    drives_ = std::make_unique<tools::SimDrives>(plant, port_config_.scaling, tools::FaultPlan{}, &clock_);
     hal::cia402::ProcessDataLink* link = nullptr;
     if (name == "can-fd" || name == "can-classic") {
       const bool fd = name == "can-fd";
@@ -223,21 +186,20 @@ class FieldbusTransport final : public Transport {
         }
         master_bus_[b] = std::make_unique<hal::can::DatagramCanCarrier>(x);
         drive_bus_[b] = std::make_unique<hal::can::DatagramCanCarrier>(y);
+        master[b] = master_bus_[b].get();
         drive[b] = drive_bus_[b].get();
       }
+      can_lockstep_ = std::make_unique<tools::LockstepCan>(master, drive, 2, clock_);
       tools::CanSimConfig sc;
       sc.fd = fd;
-      can_sim_ = std::make_unique<tools::CanDriveSim>(*drives_, drive, sc);
+      can_sim_ = std::make_unique<tools::CanDriveSim>(*drives_, can_lockstep_->drives(), sc);
+      can_lockstep_->attach(*can_sim_);
       can_sim_->power_on();
-      for (int b = 0; b < 2; ++b) {
-        stepped_bus_[b] = std::make_unique<SteppedCanCarrier>(*master_bus_[b], *can_sim_);
-        master[b] = stepped_bus_[b].get();
-      }
       hal::can::CanopenLinkConfig lc;
       lc.fd = fd;
       lc.clock = &clock_;
       lc.heartbeat_timeout_cycles = 1000;
-      can_link_ = std::make_unique<hal::can::CanopenLink>(master, lc);
+      can_link_ = std::make_unique<hal::can::CanopenLink>(can_lockstep_->masters(), lc);
       link = can_link_.get();
     } else {
       if (name == "ethercat-udp") {
@@ -266,14 +228,15 @@ class FieldbusTransport final : public Transport {
         master_ecat_ = master_raw_.get();
         drive_ecat_ = drive_raw_.get();
       }
-      ecat_sim_ = std::make_unique<tools::EthercatDriveSim>(*drives_, *drive_ecat_);
+      ecat_lockstep_ = std::make_unique<tools::LockstepEthercat>(*master_ecat_, *drive_ecat_, clock_);
+      ecat_sim_ = std::make_unique<tools::EthercatDriveSim>(*drives_, ecat_lockstep_->drive());
+      ecat_lockstep_->attach(*ecat_sim_);
       ecat_sim_->mac = drive_mac_;
       drives_->power_on();
-      stepped_ecat_ = std::make_unique<SteppedEthercatCarrier>(*master_ecat_, *ecat_sim_);
       hal::ethercat::EthercatLinkConfig lc;
       lc.clock = &clock_;
       lc.master_mac = master_mac_;
-      ecat_link_ = std::make_unique<hal::ethercat::EthercatLink>(*stepped_ecat_, lc);
+      ecat_link_ = std::make_unique<hal::ethercat::EthercatLink>(ecat_lockstep_->master(), lc);
       link = ecat_link_.get();
     }
     port_ = std::make_unique<hal::cia402::Cia402RobotPort>(*link, port_config_);
@@ -291,7 +254,13 @@ class FieldbusTransport final : public Transport {
                         {"saturated_cycles", port_->saturated_cycles()},
                         {"drive_cycles", drives_->cycles()},
                         {"plant_steps", drives_->plant_steps()},
-                        {"drive_limit_violations", drives_->limit_violations()}};
+                        {"drive_limit_violations", drives_->limit_violations()},
+                        {"simulated_overruns", clock_.overruns()}};
+    const tools::LockstepStats& ls = can_lockstep_ ? can_lockstep_->stats() : ecat_lockstep_->stats();
+    j["lockstep"] = {{"to_drives", ls.to_drives},
+                     {"from_drives", ls.from_drives},
+                     {"lost_in_transit", ls.lost_in_transit},
+                     {"simulated_waits", ls.simulated_waits}};
     if (can_link_) {
       const hal::can::CanLinkStats& s = can_link_->stats();
       j["can"] = {{"cycles", s.cycles},
@@ -323,11 +292,11 @@ class FieldbusTransport final : public Transport {
 
  private:
   std::string name_;
-  hal::cia402::PosixMonotonicClock clock_;
+  tools::SimulatedClock clock_;
   hal::cia402::Cia402PortConfig port_config_;
   std::unique_ptr<tools::SimDrives> drives_;
   std::unique_ptr<hal::can::DatagramCanCarrier> master_bus_[2], drive_bus_[2];
-  std::unique_ptr<SteppedCanCarrier> stepped_bus_[2];
+  std::unique_ptr<tools::LockstepCan> can_lockstep_;
   std::unique_ptr<hal::can::CanopenLink> can_link_;
   std::unique_ptr<tools::CanDriveSim> can_sim_;
   std::unique_ptr<hal::ethercat::DatagramEthercatCarrier> master_udp_, drive_udp_;
@@ -335,7 +304,7 @@ class FieldbusTransport final : public Transport {
   hal::ethercat::Mac master_mac_{{0x02, 0, 0, 0, 0, 0x01}}, drive_mac_{{0x02, 0, 0, 0, 0, 0x02}};
   hal::ethercat::EthercatCarrier* master_ecat_ = nullptr;
   hal::ethercat::EthercatCarrier* drive_ecat_ = nullptr;
-  std::unique_ptr<SteppedEthercatCarrier> stepped_ecat_;
+  std::unique_ptr<tools::LockstepEthercat> ecat_lockstep_;
   std::unique_ptr<hal::ethercat::EthercatLink> ecat_link_;
   std::unique_ptr<tools::EthercatDriveSim> ecat_sim_;
   std::unique_ptr<hal::cia402::Cia402RobotPort> port_;

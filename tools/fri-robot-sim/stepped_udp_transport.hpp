@@ -39,7 +39,7 @@ class SteppedUdpTransport final : public hal::fri::FriTransport {
   [[nodiscard]] const SteppedUdpStats& stats() const noexcept { return stats_; }
   /// Pace the KRC's ticks in real time (e.g. posix::PeriodicClock at its cycle); nullptr: as fast as possible.
   void set_pacer(hal::CyclePacer* pacer) noexcept { pacer_ = pacer; }
-  /// Real-time bound on one datagram's way through loopback [ns] (default 100 ms).
+  /// Real-time bound on one datagram's way through loopback [ns] (default 1 s).
   void set_transit_bound_ns(std::uint64_t bound_ns) noexcept { transit_bound_ns_ = bound_ns; }
 
  private:
@@ -53,7 +53,7 @@ class SteppedUdpTransport final : public hal::fri::FriTransport {
   std::uint64_t next_tick_ns_ = 0;
   std::uint64_t in_flight_measurements_ = 0;  // sent by the KRC, not yet taken by the remote
   std::uint64_t in_flight_commands_ = 0;      // sent by the remote, not yet taken by the KRC
-  std::uint64_t transit_bound_ns_ = 100'000'000;
+  std::uint64_t transit_bound_ns_ = 1'000'000'000;
   hal::CyclePacer* pacer_ = nullptr;
   Status last_tick_status_ = Status::kOk;
   SteppedUdpStats stats_{};

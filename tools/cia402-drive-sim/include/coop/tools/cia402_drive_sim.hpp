@@ -40,7 +40,10 @@ struct FaultPlan {
 /// 14 drives on a plant. Not thread-safe: one server thread uses it.
 class SimDrives {
  public:
-  SimDrives(hal::sim::Plant& plant, const hal::cia402::JointScaling* scaling, const FaultPlan& faults) noexcept;
+  /// clock: the time the late-frame delays are measured in (a lock-step run's simulated clock,
+  /// lockstep.hpp); nullptr: CLOCK_MONOTONIC.
+  SimDrives(hal::sim::Plant& plant, const hal::cia402::JointScaling* scaling, const FaultPlan& faults,
+            hal::cia402::MonotonicClock* clock = nullptr) noexcept;
 
   void power_on() noexcept;
   /// Outputs of drive i received (RPDO or frame).
@@ -60,9 +63,12 @@ class SimDrives {
   [[nodiscard]] std::size_t new_fault() const noexcept { return new_fault_; }
   [[nodiscard]] const FaultPlan& faults() const noexcept { return faults_; }
   [[nodiscard]] hal::sim::Plant& plant() noexcept { return plant_; }
+  /// Now on the drives' clock [ns].
+  [[nodiscard]] std::int64_t now_ns() noexcept;
 
  private:
   hal::sim::Plant& plant_;
+  hal::cia402::MonotonicClock* clock_;
   hal::cia402::JointScaling scaling_[kDrives];
   FaultPlan faults_;
   hal::cia402::DriveDevice dev_[kDrives];
@@ -94,6 +100,8 @@ class CanDriveSim {
   /// Wait up to timeout_ns for traffic and serve it. kOk, or a carrier error.
   [[nodiscard]] Status poll(std::int64_t timeout_ns) noexcept;
   [[nodiscard]] std::uint64_t frames_in() const noexcept { return frames_in_; }
+  /// When the earliest held-back (late) frame is due on the drives' clock [ns], or -1 if none is held.
+  [[nodiscard]] std::int64_t next_due_ns() const noexcept { return late_count_ > 0 ? late_[0].due_ns : -1; }
 
  private:
   void serve(std::size_t bus, const hal::can::CanFrame& f) noexcept;
@@ -125,6 +133,8 @@ class EthercatDriveSim {
       : drives_(drives), carrier_(carrier) {}
   [[nodiscard]] Status poll(std::int64_t timeout_ns) noexcept;
   [[nodiscard]] std::uint64_t frames_in() const noexcept { return frames_in_; }
+  /// When the held-back (late) answer is due on the drives' clock [ns], or -1 if none is held.
+  [[nodiscard]] std::int64_t next_due_ns() const noexcept { return held_due_ns_; }
   hal::ethercat::Mac mac{{0x02, 0, 0, 0, 0, 0x02}};
 
  private:
