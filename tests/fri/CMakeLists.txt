@@ -8,5 +8,9 @@ if(TARGET coop_fri_krc)
   coop_add_test(coop_test_fri_port SOURCES test_fri_port.cpp LIBS coop_fri_krc TIMEOUT 900)
   coop_add_test(coop_test_fri_loss SOURCES test_fri_loss.cpp LIBS coop_fri_krc TIMEOUT 900)
   # Real sockets on 127.0.0.1 (ephemeral ports), stepped on simulated time: deterministic in every build.
+  # The Debug (sanitizer) build runs the short form only (the whole scenario takes over 3 min there).
   coop_add_test(coop_test_fri_loopback SOURCES test_fri_loopback.cpp LIBS coop_fri_krc TIMEOUT 900)
+  if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+    target_compile_definitions(coop_test_fri_loopback PRIVATE COOP_FRI_LOOPBACK_SHORT)
+  endif()
 endif()

@@ -4,10 +4,13 @@
 // deterministic and independent of the machine's load; the controller runs over the FRI port, unchanged,
 // with the KRC's and the port's default supervision limits. The same short scenario runs in-process on
 // the simulation port (same model plant, same person); the final errors must agree within the tolerance
-// of docs/fri.md ("End-to-end tolerance"). Paced real-time figures: fri-latency (docs/fri.md).
+// of docs/fri.md ("End-to-end tolerance"); it runs in optimized builds (minutes under the sanitizers). In
+// every build: the sockets add nothing, a 1 s hold-and-move run over UDP is bit for bit the run over the
+// in-memory LockstepTransport. Paced real-time figures: fri-latency (docs/fri.md).
 #include <CppUTest/TestHarness.h>
 
 #include <cstdio>
+#include <cstring>
 
 #include "coop/hal/fri/fri_udp_transport.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
@@ -38,6 +41,70 @@ struct InProcess {
 
 TEST_GROUP(FriLoopback){};
 
+namespace {
+
+/// `cycles` cycles of HoldLaw with the reference moving (0.1 rad on every joint over the run); q after each.
+template <class Port>
+void hold_and_move(Port& port, Vec14* q_out, int cycles) {
+  coop::test::HoldLaw law;
+  const Vec14 q_home = law.q_ref;
+  hal::RobotState s;
+  hal::RobotCommand c;
+  for (int k = 0; k < cycles; ++k) {
+    (void)port.read(s);
+    law.q_ref = q_home + Vec14::Constant(0.1 * double(k) / double(cycles));
+    c.tau = law.tau(s);
+    (void)port.write(c);
+    q_out[k] << s.arm[0].q, s.arm[1].q;
+  }
+}
+
+constexpr int kHoldCycles = 1000;
+
+}  // namespace
+
+TEST(FriLoopback, OverTheSocketsBitForBitAsInMemory) {
+  static Vec14 q_memory[kHoldCycles], q_udp[kHoldCycles];
+  {
+    coop::test::LockstepRig rig;
+    hold_and_move(*rig.port, q_memory, kHoldCycles);
+    CHECK(rig.port->phase() == fri::FriPortPhase::kCommanding);
+  }
+  const hal::sim::SceneParams scene = hal::sim::default_scene();
+  std::unique_ptr<hal::sim::ModelPlant> plant(new hal::sim::ModelPlant);
+  CHECK(ok(plant->configure(scene)));
+  std::unique_ptr<fri_sim::KrcEmulator> krc(new fri_sim::KrcEmulator);
+  CHECK(ok(krc->configure(*plant, scene.model, fri_sim::KrcEmulatorConfig{})));
+  CHECK(ok(krc->reset(coop::test::home_q(scene.model))));
+  coop::test::Guide guide;  // as in the rig (off: no force)
+  guide.start = plant->state().plate_b.p;
+  krc->set_step_hook(&coop::test::Guide::hook, &guide);
+  fri::FriUdpConfig uc;
+  for (auto& a : uc.arm) {
+    a.local_address = "127.0.0.1";
+    a.local_port = 0;
+  }
+  fri::FriUdpTransport remote;
+  CHECK(ok(remote.open(uc)));
+  fri_sim::KrcUdpConfig kc;
+  kc.remote_port[0] = remote.local_port(0);
+  kc.remote_port[1] = remote.local_port(1);
+  fri_sim::KrcUdpDriver driver;
+  CHECK(ok(driver.open(kc)));
+  fri_sim::SteppedUdpTransport transport(*krc, driver, remote);
+  fri::FriRobotPort port(transport, fri::FriPortConfig{});
+  hold_and_move(port, q_udp, kHoldCycles);
+  CHECK(port.phase() == fri::FriPortPhase::kCommanding);
+  CHECK_EQUAL(0, std::memcmp(q_memory, q_udp, sizeof q_udp));
+  CHECK_EQUAL(0u, transport.stats().lost_in_transit);
+  CHECK_EQUAL(transport.stats().measurements_sent, transport.stats().measurements_received);
+  CHECK_EQUAL(transport.stats().commands_sent, transport.stats().commands_received);
+  // it moved: the comparison is not of two resting arms
+  std::printf("\n  moved %.3f rad at most, %.3f at least\n", (q_udp[kHoldCycles - 1] - q_udp[0]).cwiseAbs().maxCoeff(), (q_udp[kHoldCycles - 1] - q_udp[0]).cwiseAbs().minCoeff());
+  CHECK((q_udp[kHoldCycles - 1] - q_udp[0]).cwiseAbs().maxCoeff() > 0.05);
+}
+
+#ifndef COOP_FRI_LOOPBACK_SHORT
 TEST(FriLoopback, TheControllerOverFriTracksTheInProcessScenario) {
   const hal::sim::SceneParams scene = hal::sim::default_scene();
   // --- in-process reference ---
@@ -120,3 +187,4 @@ TEST(FriLoopback, TheControllerOverFriTracksTheInProcessScenario) {
     CHECK_EQUAL(0u, krc->stats(a).position_jumps);
   }
 }
+#endif
