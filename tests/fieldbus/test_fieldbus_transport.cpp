@@ -216,6 +216,22 @@ TEST_GROUP(FieldbusFaults){};
 
 namespace {
 
+/// One line of the run's counters (tools/check-determinism compares them run to run).
+void print_counters(const char* what, Rig& rig) {
+  std::printf("\n  %s: port cycle %llu phase %d safe cycle %llu, sim time %lld ns, %llu overruns", what,
+              (unsigned long long)rig.port->cycle(), int(rig.port->phase()), (unsigned long long)rig.port->safe_cycle(),
+              (long long)rig.clock.now_ns(), (unsigned long long)rig.clock.overruns());
+  if (rig.can_link) {
+    const can::CanLinkStats& k = rig.can_link->stats();
+    std::printf(", CAN missing %llu late %llu emcy %llu heartbeat %llu\n", (unsigned long long)k.missing_inputs,
+                (unsigned long long)k.late_frames, (unsigned long long)k.emcy, (unsigned long long)k.heartbeat_faults);
+  } else {
+    const ethercat::EthercatStats& k = rig.ecat_link->stats();
+    std::printf(", EtherCAT lost %llu late %llu wkc %llu bad %llu\n", (unsigned long long)k.lost_frames,
+                (unsigned long long)k.late_frames, (unsigned long long)k.wkc_mismatches, (unsigned long long)k.bad_cycles);
+  }
+}
+
 /// Run operational cycles until the port is safe or `cycles` pass; returns the number of cycles run.
 int run_until_safe(Rig& rig, int cycles) {
   Law law;
@@ -243,6 +259,7 @@ void drive_fault(Transport t, std::uint16_t port) {
   CHECK(rig.bring_up());
   const std::uint64_t start = rig.port->cycle();
   run_until_safe(rig, 1000);
+  print_counters("drive fault", rig);
   CHECK(rig.port->phase() == cia402::PortPhase::kSafe);
   const auto reason = rig.port->safe_reason();
   CHECK(reason == cia402::SafeReason::kDriveFault || reason == cia402::SafeReason::kLinkFault);
@@ -279,6 +296,7 @@ void lost_burst(Transport t, std::uint16_t port, std::uint32_t burst, bool expec
   CHECK(rig.open(port));
   CHECK(rig.bring_up());
   run_until_safe(rig, 400);
+  print_counters(expect_safe ? "long burst" : "short burst", rig);
   if (expect_safe) {
     CHECK(rig.port->phase() == cia402::PortPhase::kSafe);
     const auto r = rig.port->safe_reason();
@@ -317,6 +335,7 @@ TEST(FieldbusFaults, WorkingCounterMismatchOverTheLimitIsSafe) {
     CHECK(rig.open(std::uint16_t(34985 + burst)));
     CHECK(rig.bring_up());
     run_until_safe(rig, 400);
+    print_counters("WKC mismatches", rig);
     CHECK(rig.ecat_link->stats().wkc_mismatches >= std::min<std::uint64_t>(burst, 6));
     if (burst > 5) {
       CHECK(rig.port->phase() == cia402::PortPhase::kSafe);
@@ -339,6 +358,7 @@ TEST(FieldbusFaults, LateFramesAreRejectedAndCounted) {
     CHECK(rig.open(34990));
     CHECK(rig.bring_up());
     run_until_safe(rig, 400);
+    print_counters("late answers", rig);
     CHECK(rig.port->phase() == cia402::PortPhase::kOperational);
     // On simulated time the 3 late cycles are exact: each one's answers miss the 10 ms deadline and arrive
     // 15 ms after it, in a later cycle, where the link counts and drops them. CAN FD: one TPDO per drive.
