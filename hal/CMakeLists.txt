@@ -1,45 +1,47 @@
-# hal: the robot port and its transports (docs/robot-port.md, docs/simulation.md).
+# hal: the robot port and its transports (docs/robot-port.md), and the simulation (docs/simulation.md).
 #
-#  coop::hal         portable, no heap, core rules: the robot-port interface, the simulation robot port,
-#                    the scene, the model-based plant and the simulated co-worker (host and board)
+#  coop::hal         the robot-port interface and what every transport shares (portable, no heap, core
+#                    rules; host and board): what firmware links
+#  coop::hal_sim     the simulation: plants (model-based), scene, simulated co-worker, simulation robot port
+#                    (portable, no heap, core rules; host and the board's simulated-world images). Never
+#                    part of firmware that drives a real robot.
+#  coop::hal_mjcf    MJCF (MuJoCo XML) of the arms and the scene from the model's parameters (host)
 #  coop::hal_mujoco  the MuJoCo plant (host only; Debian libmujoco-dev)
 include(CoopCoreRules)
 
-add_library(coop_hal STATIC
-  src/robot_port.cpp
-  sim/coworker.cpp
-  sim/scene.cpp
-  sim/sim_robot_port.cpp
-  sim/model_plant.cpp)
+add_library(coop_hal STATIC src/robot_port.cpp)
 add_library(coop::hal ALIAS coop_hal)
 target_include_directories(coop_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coop_hal PUBLIC coop::core)
 coop_apply_core_rules(coop_hal)
 
+add_library(coop_hal_sim STATIC sim/coworker.cpp sim/scene.cpp sim/sim_robot_port.cpp sim/model_plant.cpp)
+add_library(coop::hal_sim ALIAS coop_hal_sim)
+target_link_libraries(coop_hal_sim PUBLIC coop::hal)
+coop_apply_core_rules(coop_hal_sim)
+
 if(NOT COOP_BOARD)
+  add_library(coop_hal_mjcf STATIC sim/mjcf_writer.cpp)
+  add_library(coop::hal_mjcf ALIAS coop_hal_mjcf)
+  target_link_libraries(coop_hal_mjcf PUBLIC coop::core)
+  target_include_directories(coop_hal_mjcf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_options(coop_hal_mjcf PRIVATE -Wall -Wextra -Wshadow -Werror)
+
+  # The porting layer's POSIX clocks as hal interfaces (coop/hal/posix/periodic_pacer.hpp).
+  add_library(coop_hal_posix INTERFACE)
+  add_library(coop::hal_posix ALIAS coop_hal_posix)
+  target_link_libraries(coop_hal_posix INTERFACE coop::hal coop::platform_posix)
+
   find_package(mujoco QUIET)
   if(mujoco_FOUND)
     add_library(coop_hal_mujoco STATIC sim/mujoco_plant.cpp sim/mujoco_scene.cpp)
     add_library(coop::hal_mujoco ALIAS coop_hal_mujoco)
-    # The arm bodies come from the core's MJCF writer (tools/mjcf, target coop_mjcf).
-    target_link_libraries(coop_hal_mujoco PUBLIC coop::hal coop_mjcf mujoco::mujoco)
+    target_link_libraries(coop_hal_mujoco PUBLIC coop::hal_sim coop::hal_mjcf mujoco::mujoco)
     target_compile_options(coop_hal_mujoco PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
   else()
     message(STATUS "coop: MuJoCo not found (libmujoco-dev, libqhull-dev): no MuJoCo plant")
   endif()
 endif()
-
-# tools/benchmarks/bench_sim.cpp needs the HAL in coop_bench, which tools/ defines after this folder:
-# link it once the whole project is configured.
-function(coop_hal_link_bench)
-  if(TARGET coop_bench)
-    target_link_libraries(coop_bench PRIVATE coop::hal)
-    if(TARGET coop_hal_mujoco)
-      target_link_libraries(coop_bench PRIVATE coop::hal_mujoco)
-    endif()
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL coop_hal_link_bench)
 
 # Transports (docs/fri.md, docs/fieldbus.md). The CiA 402 layer is portable (host and board); the CAN and
 # EtherCAT folders build their portable codecs for both and their POSIX carriers on the host only.

@@ -5,3 +5,10 @@ add_library(coop_hal_cia402 STATIC src/drive.cpp src/process_image.cpp src/scali
 add_library(coop::hal_cia402 ALIAS coop_hal_cia402)
 target_link_libraries(coop_hal_cia402 PUBLIC coop::hal)
 coop_apply_core_rules(coop_hal_cia402)
+
+if(NOT COOP_BOARD)
+  # CLOCK_MONOTONIC as the links' MonotonicClock (coop/hal/cia402/posix/monotonic_clock.hpp).
+  add_library(coop_hal_cia402_posix INTERFACE)
+  add_library(coop::hal_cia402_posix ALIAS coop_hal_cia402_posix)
+  target_link_libraries(coop_hal_cia402_posix INTERFACE coop::hal_cia402 coop::platform_posix)
+endif()

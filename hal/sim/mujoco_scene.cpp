@@ -8,7 +8,7 @@
 
 #include "coop/math/quaternion.hpp"
 #include "coop/model/lwr4.hpp"
-#include "mjcf_writer.hpp"
+#include "coop/hal/sim/mjcf_writer.hpp"
 
 namespace coop::hal::sim {
 namespace {

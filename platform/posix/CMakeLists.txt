@@ -11,5 +11,6 @@ find_package(Threads REQUIRED)
 add_library(coop_platform_posix STATIC src/periodic_clock.cpp src/udp_socket.cpp)
 add_library(coop::platform_posix ALIAS coop_platform_posix)
 target_include_directories(coop_platform_posix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(coop_platform_posix PUBLIC coop::hal coop::platform Threads::Threads)
+# The porting layer depends on nothing of coop: hal adapts it (hal/include/coop/hal/posix/).
+target_link_libraries(coop_platform_posix PUBLIC coop::platform Threads::Threads)
 target_compile_options(coop_platform_posix PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)

@@ -1,4 +1,4 @@
-# Symbol audit of the core (issue 2, item 4; docs/architecture.md). Runs in every build that has
+# Symbol audit of the core (docs/architecture.md). Runs in every build that has
 # tests: host (nm) and board (arm-none-eabi-nm, via tests/board). CMAKE_NM is the build's nm.
 #  - coop_audit_core: the compiled core library references no heap, exception, RTTI, stdio, file,
 #    socket, clock, thread or process symbol.
@@ -29,3 +29,14 @@ add_test(NAME coop_audit_catches_violation
   COMMAND bash ${COOP_AUDIT_SCRIPT} --expect-violation _Zna${size_t_code},_ZdaPv,_Znw${size_t_code},malloc,free,printf
           ${CMAKE_NM} $<TARGET_FILE:coop_audit_bad>)
 set_tests_properties(coop_audit_catches_violation PROPERTIES TIMEOUT 60 LABELS audit)
+
+# The layer rules on the sources (docs/architecture.md): core includes no hal/platform/tools header, hal
+# none of tools, platform none of core or hal, and no hal/platform target links a tools target; the
+# self-test runs the same check on a small tree with one violation of each kind, which must be reported.
+if(NOT TEST coop_audit_include_rules)
+  add_test(NAME coop_audit_include_rules COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/include_rules.sh ${PROJECT_SOURCE_DIR})
+  add_test(NAME coop_audit_include_rules_catches_violation
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/include_rules.sh --self-test)
+  set_tests_properties(coop_audit_include_rules coop_audit_include_rules_catches_violation
+    PROPERTIES TIMEOUT 60 LABELS audit)
+endif()

@@ -3,7 +3,7 @@
 find_program(COOP_QEMU_SYSTEM_ARM qemu-system-arm REQUIRED)
 set(run_qemu bash ${CMAKE_CURRENT_SOURCE_DIR}/run_qemu.sh ${COOP_QEMU_SYSTEM_ARM})
 
-# The core symbol audit, now with arm-none-eabi-nm on the board build of the core.
+# The core symbol audit, with arm-none-eabi-nm on the board build of the core.
 add_subdirectory(${PROJECT_SOURCE_DIR}/tests/audit ${CMAKE_CURRENT_BINARY_DIR}/audit)
 
 # coop-selftest: the core math checks on the target (tools/demo runs it too).
@@ -45,7 +45,7 @@ add_test(NAME coop_board_heap_is_link_error
 set_tests_properties(coop_board_heap_is_link_error PROPERTIES TIMEOUT 120 LABELS board
   PASS_REGULAR_EXPRESSION "undefined reference to `_sbrk'")
 
-# ---- coop-board (issue 10): the whole controller on the board, timing, memory, host comparison ----------
+# ---- coop-board: the whole controller on the board, timing, memory, host comparison ---------------------
 # The portable simulation HAL (model plant, co-worker, simulation robot port; no heap, core rules) is
 # built for the board too.
 if(NOT TARGET coop_hal)
@@ -53,7 +53,7 @@ if(NOT TARGET coop_hal)
 endif()
 coop_add_board_image(coop-board
   SOURCES coop_board/board_main.cpp coop_board/scenario.cpp
-  LIBS coop::hal coop::core)
+  LIBS coop::hal_sim coop::core)
 target_compile_options(coop-board PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(coop-board PRIVATE EIGEN_NO_MALLOC)
 # 24 KiB of stack (the budget for the peak is 16 KiB, plus the guard band and headroom that shows an

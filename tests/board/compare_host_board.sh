@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Host vs board (issue 10): the coop-board scenario run on the host (coop-board-host, the host compiler,
+# Host vs board: the coop-board scenario run on the host (coop-board-host, the host compiler,
 # glibc's libm) and on the board (coop-board under QEMU, arm-none-eabi-gcc, newlib's libm) must give the
 # same torques and the same learned skill within a floating-point tolerance:
 #   |host - board| <= ATOL + RTOL * max(|host|, |board|)   for every number of every trace and skill line

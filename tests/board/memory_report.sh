@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Memory budget of the coop-board image (issue 10):
+# Memory budget of the coop-board image:
 #   memory_report.sh SIZE NM IMAGE.elf IMAGE.map RUN_OUTPUT|-
 # From the map file: the size of every output section (flash = everything loaded: vectors, code,
 # constants, tables, hot code for ITCM, initial values; static RAM = stack reserve + DTCM data + .data +

@@ -1,4 +1,4 @@
-// The synthetic demonstration of issue 4: 5 s, minimum-jerk position over 0.6 m with a via point (a smooth
+// The synthetic demonstration (docs/dmp.md): 5 s, minimum-jerk position over 0.6 m with a via point (a smooth
 // lateral bump of 0.15 m through the middle), and a 90 degree rotation about a moving axis. Closed forms.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The paper's section V in simulation (tools/coop-sim, docs/experiment.md): runs a scenario with the
-// controller in the loop and asserts the thresholds of issue 8 that this simulation meets. Those it does not
+// controller in the loop and asserts the acceptance thresholds that this simulation meets. Those it does not
 // meet (effort, the approach stiffness after the displacement, relearn_repetitions, the sloppy co-worker)
 // are reported, not asserted; docs/experiment.md ("Results") says why.
 #include <CppUTest/TestHarness.h>
@@ -39,7 +39,7 @@ TEST(Experiment, PaperScenarioLearnsTheTaskAndRelearnsItAfterTheRodMoved) {
   const RepetitionResult& eighth = r.repetitions[7];
   CHECK(!eighth.after_displacement && r.repetitions[8].after_displacement);
   DOUBLES_EQUAL(100.0, r.initial_stiffness_Npm, 1e-9);
-  // By repetition 8 (the issue's thresholds): final error <= 5 mm (measured, with the person's help),
+  // By repetition 8 (docs/experiment.md, "Results"): final error <= 5 mm (measured, with the person's help),
   // across-path stiffness in the precision segments >= 3x the initial 100 N/m and >= 2x that in free
   // transport, rising by learning (not by construction).
   CHECK(eighth.final_error_m <= 0.005);

@@ -9,8 +9,8 @@
 #include <cmath>
 #include <memory>
 
-#include "coop/hal/can/socket_carriers.hpp"
-#include "coop/hal/ethercat/socket_carriers.hpp"
+#include "coop/hal/can/posix/socket_carriers.hpp"
+#include "coop/hal/ethercat/posix/socket_carriers.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "coop/model/algorithms.hpp"

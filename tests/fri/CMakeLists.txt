@@ -1,7 +1,4 @@
 # FRI transport (docs/fri.md): codec, port and supervision against the emulated KRC, loopback end to end.
-if(NOT TARGET coop_hal_fri)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/hal/fri ${PROJECT_BINARY_DIR}/hal/fri)
-endif()
 coop_add_test(coop_test_fri_codec SOURCES test_fri_codec.cpp LIBS coop::hal_fri)
 if(TARGET coop_fri_krc)
   # lock-step against the emulated KRC (simulated time; slow only in the sanitizer build)

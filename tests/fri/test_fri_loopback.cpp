@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "coop/hal/fri/fri_udp_transport.hpp"
+#include "coop/hal/fri/posix/fri_udp_transport.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "fri_rig.hpp"
 #include "krc_udp.hpp"

@@ -11,7 +11,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "mjcf_writer.hpp"
+#include "coop/hal/sim/mjcf_writer.hpp"
 #include "model_test_support.hpp"
 
 using namespace coop;

@@ -1,5 +1,5 @@
 // The two plants against the core's model and each other, the plate's welds, and determinism
-// (issue 7's plant tests; tolerances documented in docs/simulation.md).
+// (tolerances documented in docs/simulation.md).
 #include <mujoco/mujoco.h>
 
 #include <cmath>
@@ -212,7 +212,7 @@ TEST(Plants, WeldsKeepTheFlangesRelativePoseWithin1mmUnderA50NPush) {
       }
     }
     std::printf("\n  %s plant, 50 N pushes: flange relative pose error %.3g m, %.3g rad\n", p->name(), worst_p, worst_r);
-    // MuJoCo's welds: 1 mm (the issue's bound). The model plant's springs (2e5 N/m, 1e4 Nm/rad): 2 mm.
+    // MuJoCo's welds: 1 mm (docs/simulation.md). The model plant's springs (2e5 N/m, 1e4 Nm/rad): 2 mm.
     const bool is_mujoco = std::strcmp(p->name(), "mujoco") == 0;
     CHECK(worst_p <= (is_mujoco ? 1e-3 : 2e-3));
     CHECK(worst_r <= (is_mujoco ? 1e-3 : 5e-3));

@@ -122,8 +122,8 @@ TEST_GROUP(PeriodicClock){};
 
 TEST(PeriodicClock, CountsCyclesAndKeepsAbsoluteDeadlines) {
   coop::posix::PeriodicClock clock;
-  CHECK(clock.start(0) == Status::kInvalidArgument);
-  CHECK(ok(clock.start(1'000'000)));
+  CHECK(!clock.start(0));
+  CHECK(clock.start(1'000'000));
   const std::int64_t t0 = coop::posix::PeriodicClock::now_ns();
   for (int k = 0; k < 20; ++k) clock.wait_next_cycle();
   const std::int64_t elapsed = coop::posix::PeriodicClock::now_ns() - t0;

@@ -14,4 +14,8 @@ add_executable(coop_bench ${COOP_BENCH_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/supp
 target_include_directories(coop_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(coop_bench PRIVATE coop::core benchmark::benchmark ${orocos_kdl_LIBRARIES} mujoco::mujoco
   Eigen3::Eigen)
+# What the benchmarks measure, from hal/ (configured before tools/) and from the simulated far sides in
+# tools/ (coop_cia402_drive_sim, defined in a sibling folder; target names resolve at generation).
+target_link_libraries(coop_bench PRIVATE coop::hal_sim coop::hal_mujoco coop::hal_fri coop::hal_fri_posix
+  coop_cia402_drive_sim)
 target_compile_options(coop_bench PRIVATE -Wall -Wextra)

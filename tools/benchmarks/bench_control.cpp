@@ -1,4 +1,4 @@
-// Benchmark of the full 14-joint control tick (issue 5): both arms' model (TCP pose, J, J'q', H, h, g),
+// Benchmark of the full 14-joint control tick: both arms' model (TCP pose, J, J'q', H, h, g),
 // task space J_e and J_e' theta', M_e with the damping check, null space and the law (23)-(27), saturation.
 //   compare/control-tick/coop           control_tick(model, ...) from (q, q')
 //   compare/control-tick/kdl-reference  the same law with KDL solvers and dynamic-size Eigen

@@ -1,7 +1,8 @@
-// Benchmarks of the SS-DMP (issue 4): the per-tick cost of one Cartesian step, and one complete encoding of
+// Benchmarks of the SS-DMP: the per-tick cost of one Cartesian step, and one complete encoding of
 // a 10 s, 1 kHz demonstration (10001 samples, streamed from a DemoSource: it exceeds the DemoBuffer's
-// 7500 samples, and the encoder never needs the samples stored anyway). Peers in the same run: the RBF basis
-// evaluation alone (the step's floor) and one encoding slice of the adaptation's phase samples.
+// config::kDemoCapacity = 3000 samples, and the encoder never needs the samples stored anyway). Peers in
+// the same run: the RBF basis evaluation alone (the step's floor) and one encoding slice of the
+// adaptation's phase samples.
 // Instruction counts (callgrind) and the measured numbers: docs/dmp.md. The main is support/main.cpp.
 #include <benchmark/benchmark.h>
 
@@ -127,7 +128,7 @@ void BM_EncodeDemo_10s_1kHz(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeDemo_10s_1kHz)->Name("dmp/encode_demo_10s_1kHz")->Unit(benchmark::kMillisecond);
 
-void BM_EncodePhaseSlice(benchmark::State& state) {  // one re-encoding slice of the adaptation (issue 6)
+void BM_EncodePhaseSlice(benchmark::State& state) {  // one re-encoding slice of the adaptation
   static const VectorPhase phase(config::kPhaseBins);
   const std::size_t slice = config::kEncodeSamplesPerSlice;
   if (!ok(g_encoder.begin(phase, 5.0))) std::abort();

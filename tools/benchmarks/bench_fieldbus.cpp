@@ -1,4 +1,4 @@
-// Fieldbus HAL (issue 11): per-cycle codec work of the master for 14 drives on each transport, and the
+// Fieldbus HAL: per-cycle codec work of the master for 14 drives on each transport, and the
 // loopback round trip of one whole port cycle against the simulated drives in a server thread.
 //   fieldbus/<transport>/encode_decode_cycle   master side: encode the outputs (SYNC + 14 RPDOs / the LRW
 //                                              frame) to wire bytes and decode the inputs (TPDOs / the
@@ -13,9 +13,9 @@
 #include <memory>
 #include <thread>
 
-#include "coop/hal/can/socket_carriers.hpp"
-#include "coop/hal/cia402/posix_clock.hpp"
-#include "coop/hal/ethercat/socket_carriers.hpp"
+#include "coop/hal/can/posix/socket_carriers.hpp"
+#include "coop/hal/cia402/posix/monotonic_clock.hpp"
+#include "coop/hal/ethercat/posix/socket_carriers.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/tools/cia402_drive_sim.hpp"
 

@@ -1,4 +1,4 @@
-// Benchmarks of core/.../model (issue 3). One LWR-4 arm with a payload, 256 precomputed random states
+// Benchmarks of core/.../model. One LWR-4 arm with a payload, 256 precomputed random states
 // within the limits, one state per iteration. Comparisons (README.md):
 //  - model-tick: everything one control tick needs (TCP pose, J, J'q', H, h; coop also gives g):
 //      coop    compute_arm_tick

@@ -1,9 +1,9 @@
-// Simulation HAL (issue 7): simulated seconds per wall-clock second of the closed loop
+// Simulation HAL: simulated seconds per wall-clock second of the closed loop
 //   SimRobotPort::read -> co-worker step -> controller -> SimRobotPort::write (one control period)
 // for the MuJoCo plant and the model-based plant (counter sim_s_per_wall_s; goal >= 20).
 // Controller in the loop: gravity compensation from the core's model (its default plate split) plus
-// joint damping. The full impedance controller (issue 5) replaces it once the control module has a
-// complete tick API; the plant's step dominates either way (the controller is a few microseconds).
+// joint damping, not the full controller (bench_controller.cpp measures that): the plant's step dominates
+// either way (the controller is a few microseconds).
 #include <benchmark/benchmark.h>
 
 #include <memory>

@@ -15,9 +15,9 @@
 #include <thread>
 #include <vector>
 
-#include "coop/hal/can/socket_carriers.hpp"
-#include "coop/hal/cia402/posix_clock.hpp"
-#include "coop/hal/ethercat/socket_carriers.hpp"
+#include "coop/hal/can/posix/socket_carriers.hpp"
+#include "coop/hal/cia402/posix/monotonic_clock.hpp"
+#include "coop/hal/ethercat/posix/socket_carriers.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/platform/posix/periodic_clock.hpp"
 #include "coop/tools/cia402_drive_sim.hpp"

@@ -16,7 +16,7 @@
 #include "coop/hal/sim/scene.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "coop/math/quaternion.hpp"
-#include "coop/platform/posix/periodic_clock.hpp"
+#include "coop/hal/posix/periodic_pacer.hpp"
 #include "transports.hpp"
 #ifdef COOP_SIM_HAVE_MUJOCO
 #include "coop/hal/sim/mujoco_plant.hpp"
@@ -232,7 +232,7 @@ struct Rig {
   Plant* plant = nullptr;
   std::unique_ptr<Transport> transport;
   hal::RobotPort* port = nullptr;
-  posix::PeriodicClock clock;
+  hal::PeriodicPacer clock;
   std::unique_ptr<Controller> ctrl;
   ControllerOutput out;
   hal::RobotState rs;
@@ -632,7 +632,7 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
   hal::CyclePacer* pacer = nullptr;
   if (sc.realtime) {
     (void)posix::enter_real_time({});
-    if (!ok(r.clock.start(1'000'000))) return fail("real-time clock failed to start");
+    if (!r.clock.start(1'000'000)) return fail("real-time clock failed to start");
     pacer = &r.clock;
   }
   {

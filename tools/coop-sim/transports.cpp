@@ -10,12 +10,12 @@
 #include <iterator>
 
 #include "coop/hal/can/canopen.hpp"
-#include "coop/hal/can/socket_carriers.hpp"
+#include "coop/hal/can/posix/socket_carriers.hpp"
 #include "coop/hal/cia402/cia402_port.hpp"
 #include "coop/hal/ethercat/ethercat.hpp"
-#include "coop/hal/ethercat/socket_carriers.hpp"
+#include "coop/hal/ethercat/posix/socket_carriers.hpp"
 #include "coop/hal/fri/fri_robot_port.hpp"
-#include "coop/hal/fri/fri_udp_transport.hpp"
+#include "coop/hal/fri/posix/fri_udp_transport.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "coop/tools/cia402_drive_sim.hpp"
 #include "coop/tools/lockstep.hpp"

@@ -1,13 +1,10 @@
 # fri-robot-sim: the emulated KUKA controller (KRC) of both arms for FRI (docs/fri.md).
 #  coop_fri_krc     the emulator (portable core + lock-step link) and its real-time UDP driver
 #  fri-robot-sim    the program
-if(NOT TARGET coop_hal_fri)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/hal/fri ${PROJECT_BINARY_DIR}/hal/fri)
-endif()
 
 add_library(coop_fri_krc STATIC krc_emulator.cpp krc_udp.cpp stepped_udp_transport.cpp)
 target_include_directories(coop_fri_krc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(coop_fri_krc PUBLIC coop::hal_fri coop::hal_fri_posix coop::hal)
+target_link_libraries(coop_fri_krc PUBLIC coop::hal_fri coop::hal_fri_posix coop::hal_sim)
 target_compile_options(coop_fri_krc PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
 
 add_executable(fri-robot-sim main.cpp)

@@ -11,7 +11,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "coop/hal/fri/fri_udp_transport.hpp"
+#include "coop/hal/fri/posix/fri_udp_transport.hpp"
 
 namespace coop::fri_sim {
 

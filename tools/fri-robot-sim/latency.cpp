@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "coop/hal/fri/fri_udp_transport.hpp"
+#include "coop/hal/fri/posix/fri_udp_transport.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
 #include "coop/model/bimanual_model.hpp"

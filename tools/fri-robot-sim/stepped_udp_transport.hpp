@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "coop/hal/fri/fri_udp_transport.hpp"
+#include "coop/hal/fri/posix/fri_udp_transport.hpp"
 #include "krc_emulator.hpp"
 #include "krc_udp.hpp"
 
@@ -37,7 +37,7 @@ class SteppedUdpTransport final : public hal::fri::FriTransport {
   /// The status of the KRC's last tick (a plant failure shows here).
   [[nodiscard]] Status last_tick_status() const noexcept { return last_tick_status_; }
   [[nodiscard]] const SteppedUdpStats& stats() const noexcept { return stats_; }
-  /// Pace the KRC's ticks in real time (e.g. posix::PeriodicClock at its cycle); nullptr: as fast as possible.
+  /// Pace the KRC's ticks in real time (e.g. hal::PeriodicPacer at its cycle); nullptr: as fast as possible.
   void set_pacer(hal::CyclePacer* pacer) noexcept { pacer_ = pacer; }
   /// Real-time bound on one datagram's way through loopback [ns] (default 1 s).
   void set_transit_bound_ns(std::uint64_t bound_ns) noexcept { transit_bound_ns_ = bound_ns; }

@@ -9,7 +9,7 @@
 
 #include "coop/model/bimanual_model.hpp"
 #include "coop/model/lwr4.hpp"
-#include "mjcf_writer.hpp"
+#include "coop/hal/sim/mjcf_writer.hpp"
 
 int main(int argc, char** argv) {
   bool bimanual = true, payload = true, friction = false;

@@ -35,8 +35,8 @@ inline constexpr Scalar kAlphaX = 2.0;             ///< alpha_x of the phase (6)
 /// err by (omega h)^2 / 6 < 3e-3 relative at 2 Hz (docs/dmp.md). A DemoBuffer stores a sample in 36 bytes
 /// (double time, float position and quaternion): 3000 samples = 30 s = 108 kB per pose trajectory, so the
 /// absolute and the relative demonstration together take 216 kB and the whole controller fits the board's
-/// 512 KiB static-RAM budget (issue 10; before: 60 s at 125 Hz, 540 kB, which did not). 30 s is the
-/// longest demonstration issue 4 requires. Longer or faster data (e.g. a 1 kHz log) is encoded straight
+/// 512 KiB static-RAM budget (60 s at 125 Hz would take 540 kB and not fit). 30 s is the longest
+/// demonstration the controller must record. Longer or faster data (e.g. a 1 kHz log) is encoded straight
 /// from a DemoSource, without the buffer.
 inline constexpr std::size_t kDemoDecimation = 10;
 inline constexpr Scalar kDemoSampleRate_Hz = Scalar(kControlRate_Hz) / Scalar(kDemoDecimation);
@@ -46,16 +46,16 @@ inline constexpr std::size_t kDemoCapacity = 3000;  ///< samples = 30 s at 100 H
 /// Phase bins of the adaptation grid x_k = exp(-alpha_x k / (B - 1)), k = 0..B-1: uniform in
 /// nominal time (nu = 1), covering x in [exp(-alpha_x), 1]. 500 bins resolve the 25 kernels (half-width
 /// ~ 1/25 of the phase range) with ~20 points per kernel; it halves the phase sampler, the grid
-/// trajectory and the covariance table against 1000 bins (issue 10: static RAM <= 512 KiB on the board).
+/// trajectory and the covariance table against 1000 bins, so static RAM stays <= 512 KiB on the board.
 inline constexpr std::size_t kPhaseBins = 500;
 /// Kernels of the RBF encoding of the 6 unique covariance coefficients (eq. 31).
 inline constexpr std::size_t kCovarianceKernels = kShapeKernels;
 /// Work budget of one re-encoding slice: at most this many phase samples per control tick. 20 samples cost
-/// at most 235k instructions on the Cortex-M7 (issue 10, docs/porting.md; 50 took 482k, a whole 1 ms period
-/// at 480 MHz); a re-encoding then spreads over ~80 ticks (0.08 s).
+/// at most 235k instructions on the Cortex-M7 (docs/porting.md; 50 cost 482k, a whole 1 ms period at
+/// 480 MHz); a re-encoding then spreads over ~80 ticks (0.08 s).
 inline constexpr std::size_t kEncodeSamplesPerSlice = 20;
 
-// --- board timing budget (issue 10, tests/board/coop_board) --------------------------------------
+// --- board timing budget (tests/board/coop_board) -----------------------------------------------
 /// Worst Controller::tick without a re-encoding slice on the Cortex-M7 board image, in executed
 /// instructions: a deterministic count under QEMU -icount shift=0, not a time. 100k instructions is 21 %
 /// of a 1 ms period at 480 MHz if one instruction took one cycle (docs/porting.md: the caveat).

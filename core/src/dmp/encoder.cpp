@@ -208,7 +208,7 @@ void DmpEncoder::accumulate(std::size_t i) noexcept {
 
 Status DmpEncoder::solve() noexcept {
   // Factorised in the encoder's own workspace (llt_, llt_nu_): a 25 x 25 matrix and its factor as locals
-  // took 14 kB of the board's 16 KiB stack budget (issue 10).
+  // would take 14 kB of the board's 16 KiB stack budget.
   const Scalar lambda = kRidge * A_.trace() / Scalar(kDmpShapeKernels);
   llt_.compute(A_ + lambda * NormalMatrix::Identity());
   const Eigen::LLT<NormalMatrix>& llt = llt_;

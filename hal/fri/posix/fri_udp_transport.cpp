@@ -1,5 +1,5 @@
 // POSIX UDP transport of the FRI robot port (fri_udp_transport.hpp).
-#include "coop/hal/fri/fri_udp_transport.hpp"
+#include "coop/hal/fri/posix/fri_udp_transport.hpp"
 
 #include <arpa/inet.h>
 #include <fcntl.h>

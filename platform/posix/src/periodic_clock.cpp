@@ -53,20 +53,22 @@ RealTimeSetup enter_real_time(const RealTimeRequest& request) noexcept {
   return setup;
 }
 
-std::int64_t PeriodicClock::now_ns() noexcept {
+std::int64_t monotonic_ns() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return std::int64_t(ts.tv_sec) * kNsPerS + std::int64_t(ts.tv_nsec);
 }
 
-Status PeriodicClock::start(std::int64_t period_ns, std::int64_t late_threshold_ns) noexcept {
-  if (period_ns <= 0) return Status::kInvalidArgument;
+std::int64_t PeriodicClock::now_ns() noexcept { return monotonic_ns(); }
+
+bool PeriodicClock::start(std::int64_t period_ns, std::int64_t late_threshold_ns) noexcept {
+  if (period_ns <= 0) return false;
   period_ns_ = period_ns;
   threshold_ns_ = late_threshold_ns >= 0 ? late_threshold_ns : period_ns / 10;
   next_deadline_ns_ = now_ns() + period_ns;
   stats_ = ClockStats{};
   started_ = true;
-  return Status::kOk;
+  return true;
 }
 
 void PeriodicClock::wait_next_cycle() noexcept {

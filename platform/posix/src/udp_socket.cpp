@@ -1,6 +1,7 @@
 #include "coop/platform/posix/udp_socket.hpp"
 
 #include <arpa/inet.h>
+#include <errno.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -17,10 +18,10 @@ sockaddr_in loopback(std::uint16_t port) noexcept {
 }
 }  // namespace
 
-Status open_loopback_udp(std::uint16_t local_port, std::uint16_t remote_port, int receive_buffer_bytes,
+int open_loopback_udp(std::uint16_t local_port, std::uint16_t remote_port, int receive_buffer_bytes,
                          int& fd_out) noexcept {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return Status::kWrongState;
+  if (fd < 0) return errno;
   const int one = 1;
   (void)::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
   if (receive_buffer_bytes > 0) {
@@ -28,18 +29,20 @@ Status open_loopback_udp(std::uint16_t local_port, std::uint16_t remote_port, in
   }
   const sockaddr_in local = loopback(local_port);
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
+    const int error = errno;
     ::close(fd);
-    return Status::kWrongState;
+    return error;
   }
   if (remote_port != 0) {
     const sockaddr_in remote = loopback(remote_port);
     if (::connect(fd, reinterpret_cast<const sockaddr*>(&remote), sizeof remote) != 0) {
+      const int error = errno;
       ::close(fd);
-      return Status::kWrongState;
+      return error;
     }
   }
   fd_out = fd;
-  return Status::kOk;
+  return 0;
 }
 
 }  // namespace coop::posix

@@ -1,4 +1,4 @@
-# The host side of the host-vs-board comparison (issue 10): the coop-board scenario built for the host
+# The host side of the host-vs-board comparison: the coop-board scenario built for the host
 # from the same sources as the board image. Configured and built by tests/board/CMakeLists.txt as an
 # ExternalProject of the board build (the board build's compiler is the cross compiler; this one is the
 # host's), Release like the host preset; only the target coop-board-host is built.

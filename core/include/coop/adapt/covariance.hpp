@@ -31,7 +31,7 @@ inline constexpr Scalar kCovarianceFloor = 1e-10;
 /// c -> Sigma = L L^T (always symmetric positive definite for finite c).
 [[nodiscard]] Mat3 covariance_from_coeffs(const CovarianceCoeffs& c) noexcept;
 
-/// The covariance fit's basis table, stored in float (issue 10: 50 kB instead of 100 kB of the board's
+/// The covariance fit's basis table, stored in float to take 50 kB instead of 100 kB of the board's
 /// 512 KiB static-RAM budget). phi in [0, 1] rounded to float errs by <= 6e-8; the fit is exact for the
 /// rounded basis it is fitted and evaluated with on the grid (A and the right-hand side use the same rows),
 /// and evaluating at an arbitrary phase with the exact basis (CovarianceModel::at) differs from the grid

@@ -1,4 +1,4 @@
-// A learned skill and its byte blob (issue 6, item 7): everything needed to resume cooperation.
+// A learned skill and its byte blob: everything needed to resume cooperation.
 //
 // Blob layout, little-endian, version 1 (docs/adaptation.md):
 //   offset 0   u8[4]  magic "COOP"

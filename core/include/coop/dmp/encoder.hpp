@@ -1,4 +1,4 @@
-// Encoding of an SS-DMP from data, in bounded slices (issue 4, paper section II and IV):
+// Encoding of an SS-DMP from data, in bounded slices (paper section II and IV):
 //  - from a demonstration (1): time stamps, positions, quaternions (optionally their derivatives);
 //  - from phase-indexed samples on the fixed phase grid (the adaptation's (30)-(32), (38)), including a
 //    least-squares fit of the speed weights v_j of (10) to the sampled nu.
@@ -111,7 +111,7 @@ class DmpEncoder {
   Scalar ds_ = 0;  ///< phase mode: nominal time between grid points
 
   CartesianDmp result_;  ///< the separate skill buffer (gains, tau, goal, start filled at begin)
-  Eigen::LLT<NormalMatrix> llt_;     ///< solve()'s factor, kept here rather than on the stack (issue 10)
+  Eigen::LLT<NormalMatrix> llt_;     ///< solve()'s factor, kept here rather than on the board's small stack
   Eigen::LLT<SpeedMatrix> llt_nu_;
   Node window_[3];
   NormalMatrix A_ = NormalMatrix::Zero();

@@ -95,7 +95,7 @@ class RobotPort {
   RobotPort& operator=(const RobotPort&) = default;
 };
 
-/// Something that paces cycles (e.g. platform/posix's PeriodicClock): wait_next_cycle() returns at the
+/// Something that paces cycles (e.g. hal::PeriodicPacer, coop/hal/posix/periodic_pacer.hpp): wait_next_cycle() returns at the
 /// start of the next control period. A port given one calls it at the start of read().
 class CyclePacer {
  public:

@@ -31,7 +31,7 @@ struct LinkReport {
   bool link_failed = false;        ///< the link gave up (EtherCAT bad cycles over the limit, carrier error)
 };
 
-/// A monotonic clock for the links' receive deadlines (host: cia402/posix_clock.hpp; board: a timer).
+/// A monotonic clock for the links' receive deadlines (host: cia402/posix/monotonic_clock.hpp; board: a timer).
 class MonotonicClock {
  public:
   [[nodiscard]] virtual std::int64_t now_ns() noexcept = 0;

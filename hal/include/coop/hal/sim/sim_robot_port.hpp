@@ -1,6 +1,6 @@
 // The simulation robot port: the RobotPort contract (robot_port.hpp) over a simulated Plant.
 // Simulated time by default (read() returns at once, the plant advances in write()); real-time pacing
-// when given a CyclePacer (platform/posix PeriodicClock). No heap.
+// when given a CyclePacer (hal::PeriodicPacer over platform/posix). No heap.
 #pragma once
 
 #include "coop/hal/robot_port.hpp"

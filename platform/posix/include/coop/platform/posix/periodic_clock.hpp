@@ -3,7 +3,8 @@
 //   coop::posix::RealTimeSetup rt = coop::posix::enter_real_time({});   // SCHED_FIFO + mlockall if permitted
 //   coop::posix::PeriodicClock clock;
 //   (void)clock.start(1'000'000);                                        // 1 ms period
-//   loop { clock.wait_next_cycle(); port.read(); law; port.write(); }    // or give &clock to the sim port
+//   loop { clock.wait_next_cycle(); port.read(); law; port.write(); }
+//   (hal's robot ports take a hal::CyclePacer: coop/hal/posix/periodic_pacer.hpp wraps this clock)
 //   clock.stats() -> cycles, late cycles, worst lateness
 //
 // Deadlines are absolute (CLOCK_MONOTONIC, clock_nanosleep TIMER_ABSTIME): deadline k = start + k period,
@@ -14,9 +15,6 @@
 #pragma once
 
 #include <cstdint>
-
-#include "coop/hal/robot_port.hpp"
-#include "coop/status.hpp"
 
 namespace coop::posix {
 
@@ -44,13 +42,16 @@ struct ClockStats {
   std::int64_t last_lateness_ns = 0;
 };
 
-class PeriodicClock final : public hal::CyclePacer {
+/// CLOCK_MONOTONIC now [ns].
+[[nodiscard]] std::int64_t monotonic_ns() noexcept;
+
+class PeriodicClock final {
  public:
-  /// Start the schedule now: the first deadline is one period from now.
-  /// late_threshold_ns: wake-ups later than this count as late (default: 10% of the period).
-  [[nodiscard]] Status start(std::int64_t period_ns, std::int64_t late_threshold_ns = -1) noexcept;
+  /// Start the schedule now: the first deadline is one period from now. false (nothing changed) for a
+  /// period <= 0. late_threshold_ns: wake-ups later than this count as late (default: 10% of the period).
+  [[nodiscard]] bool start(std::int64_t period_ns, std::int64_t late_threshold_ns = -1) noexcept;
   /// Sleep until the next absolute deadline, then account its lateness.
-  void wait_next_cycle() noexcept override;
+  void wait_next_cycle() noexcept;
   [[nodiscard]] const ClockStats& stats() const noexcept { return stats_; }
   [[nodiscard]] std::int64_t period_ns() const noexcept { return period_ns_; }
   /// Monotonic time now [ns].

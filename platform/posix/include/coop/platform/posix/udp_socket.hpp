@@ -4,14 +4,12 @@
 
 #include <cstdint>
 
-#include "coop/status.hpp"
-
 namespace coop::posix {
 
 /// Opens an AF_INET datagram socket (close-on-exec, SO_REUSEADDR) bound to 127.0.0.1:local_port and, when
 /// remote_port != 0, connected to 127.0.0.1:remote_port. receive_buffer_bytes > 0 sets SO_RCVBUF.
-/// kWrongState when the socket cannot be created, bound or connected (fd_out unchanged).
-[[nodiscard]] Status open_loopback_udp(std::uint16_t local_port, std::uint16_t remote_port, int receive_buffer_bytes,
+/// 0, or the errno of the call that failed to create, bind or connect the socket (fd_out unchanged).
+[[nodiscard]] int open_loopback_udp(std::uint16_t local_port, std::uint16_t remote_port, int receive_buffer_bytes,
                                        int& fd_out) noexcept;
 
 }  // namespace coop::posix

@@ -1,4 +1,4 @@
-#include "coop/hal/ethercat/socket_carriers.hpp"
+#include "coop/hal/ethercat/posix/socket_carriers.hpp"
 
 #include <arpa/inet.h>
 #include <errno.h>
@@ -74,7 +74,7 @@ Status DatagramEthercatCarrier::receive(std::uint8_t* bytes, std::size_t capacit
 }
 
 Status open_udp(std::uint16_t local_port, std::uint16_t remote_port, int& fd_out) noexcept {
-  return posix::open_loopback_udp(local_port, remote_port, 0, fd_out);
+  return posix::open_loopback_udp(local_port, remote_port, 0, fd_out) == 0 ? Status::kOk : Status::kWrongState;
 }
 
 RawEthercatCarrier::~RawEthercatCarrier() {

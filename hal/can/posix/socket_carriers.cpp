@@ -1,4 +1,4 @@
-#include "coop/hal/can/socket_carriers.hpp"
+#include "coop/hal/can/posix/socket_carriers.hpp"
 
 #include <arpa/inet.h>
 #include <errno.h>
@@ -99,7 +99,7 @@ Status make_socketpair(int& fd_a, int& fd_b) noexcept {
 }
 
 Status open_udp_loopback(std::uint16_t local_port, std::uint16_t remote_port, int& fd_out) noexcept {
-  return posix::open_loopback_udp(local_port, remote_port, 1 << 20, fd_out);
+  return posix::open_loopback_udp(local_port, remote_port, 1 << 20, fd_out) == 0 ? Status::kOk : Status::kWrongState;
 }
 
 SocketCanCarrier::~SocketCanCarrier() { close(); }

@@ -1,4 +1,4 @@
-#include "mjcf_writer.hpp"
+#include "coop/hal/sim/mjcf_writer.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
