@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "coop/model/lwr4.hpp"
 #include "coop/hal/fri/fri_codec.hpp"
 #include "coop/hal/sim/plant.hpp"
 #include "coop/model/arm_data.hpp"
@@ -60,7 +61,7 @@ struct KrcEmulatorConfig {
   std::uint32_t start_delay_cycles = 5;    ///< friStart takes this long
   double monitor_stiffness_Nmprad = 2000;  ///< MONITOR: the KRC holds the arm (position control)
   double monitor_damping = 0.7;
-  Vec14 tau_max = (Vec14() << 176, 176, 100, 100, 100, 38, 38, 176, 176, 100, 100, 100, 38, 38).finished();
+  Vec14 tau_max = lwr4::bimanual_torque_limits();
   Vec7 q_max = (Vec7() << 2.9671, 2.0944, 2.9671, 2.0944, 2.9671, 2.0944, 2.9671).finished();
   /// A commanded joint position further than this from the measured one counts as a jump [rad].
   double max_position_offset_rad = 0.01;

@@ -41,6 +41,8 @@ Status Controller::init(const BimanualModel& model, const ControllerParams& para
   if (!ok(v)) return v;
   model_ = model;
   params_ = params;
+  // The law never commands more than the model's joints take (for the LWR-4 model: the defaults).
+  params_.control = params_with_model_limits(model, params.control);
   cov_basis_ = RbfBasis<config::kCovarianceKernels>::make(params.dmp.alpha_x);
   cov_table_.build(cov_basis_, params.dmp.alpha_x);
   const Status f = cov_fit_.prepare(cov_table_);

@@ -57,6 +57,18 @@ constexpr JointFriction kFriction[7] = {
 
 JointFriction friction(std::size_t joint) noexcept { return joint < 7 ? kFriction[joint] : JointFriction{0, 0}; }
 
+JointLimits joint_limits(std::size_t joint) noexcept {
+  if (joint >= 7) return JointLimits{};
+  const LimitRow& l = kLimits[joint];
+  return JointLimits{-l.q_deg * kDeg, l.q_deg * kDeg, l.qd_deg_s * kDeg, l.tau_Nm};
+}
+
+Vec14 bimanual_torque_limits() noexcept {
+  Vec14 tau_max;
+  for (Eigen::Index i = 0; i < 14; ++i) tau_max(i) = kLimits[std::size_t(i) % 7].tau_Nm;
+  return tau_max;
+}
+
 ArmModel make_arm_model() noexcept {
   ArmModel model;
   for (std::size_t i = 0; i < 7; ++i) {
@@ -65,8 +77,7 @@ ArmModel make_arm_model() noexcept {
     model.link[i].mass = l.m;
     model.link[i].com = Vec3(l.rx, l.ry, l.rz);
     model.link[i].inertia_com = Vec3(l.ixx, l.iyy, l.izz).asDiagonal();
-    model.limits[i] = JointLimits{-kLimits[i].q_deg * kDeg, kLimits[i].q_deg * kDeg, kLimits[i].qd_deg_s * kDeg,
-                                  kLimits[i].tau_Nm};
+    model.limits[i] = joint_limits(i);
   }
   model.link7_to_flange.p = Vec3(0, 0, kFlange_m);
   (void)finalize_arm_model(model);  // the table above is valid (tests/model checks finalized)

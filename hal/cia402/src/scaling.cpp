@@ -2,11 +2,11 @@
 
 #include <cmath>
 
+#include "coop/model/lwr4.hpp"
+
 namespace coop::hal::cia402 {
 
 namespace {
-
-constexpr double kLwr4TorqueLimit_Nm[7] = {176, 176, 100, 100, 100, 38, 38};  // docs/model.md
 
 Status to_i32(double value, std::int32_t& out) noexcept {
   if (!std::isfinite(value)) {
@@ -24,7 +24,7 @@ Status to_i32(double value, std::int32_t& out) noexcept {
 
 JointScaling lwr4_scaling(std::size_t joint) noexcept {
   JointScaling s;
-  const double limit = kLwr4TorqueLimit_Nm[joint % 7];
+  const double limit = lwr4::joint_limits(joint % 7).tau_max;
   s.rated_torque_Nm = limit;
   s.torque_limit_Nm = limit;
   return s;

@@ -23,9 +23,11 @@
 #include <array>
 #include <cstdint>
 
+#include "coop/config.hpp"
 #include "coop/math/types.hpp"
 #include "coop/model/arm_state.hpp"
 #include "coop/model/bimanual_model.hpp"
+#include "coop/model/lwr4.hpp"
 #include "coop/status.hpp"
 #include "coop/task_space/bimanual_task_space.hpp"
 
@@ -90,11 +92,12 @@ struct ControlParams {
   /// The cheap path (Cholesky) is kept while the estimated smallest eigenvalue of A is above
   /// trigger_factor * lambda_floor; below it the eigen-decomposition with the floor is used.
   Scalar trigger_factor = Scalar(10);
-  /// Per-joint torque limits [Nm], arm 1 then arm 2 (from the model; LWR-4 URDF values by default).
-  Vec14 tau_max = (Vec14() << 176, 176, 100, 100, 100, 38, 38, 176, 176, 100, 100, 100, 38, 38).finished();
+  /// Per-joint torque limits [Nm], arm 1 then arm 2: the LWR-4 model's by default; the model's own limits
+  /// always apply as well (params_with_model_limits).
+  Vec14 tau_max = lwr4::bimanual_torque_limits();
   /// Torque-rate limit against the previous command [Nm/s]; 0 disables. safety.md: libfranka 1000 Nm/s.
   Scalar tau_rate_max = Scalar(1000);
-  Scalar dt = Scalar(0.001);  ///< tick period [s] for the rate limit
+  Scalar dt = config::kControlPeriod_s;  ///< tick period [s] for the rate limit
   /// Joint damping of the safe fallback [Nm s/rad]: tau = g - fallback_damping .* theta'.
   Vec14 fallback_damping = Vec14::Constant(Scalar(5));
 };

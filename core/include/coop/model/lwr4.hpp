@@ -20,6 +20,12 @@ struct JointFriction {
 };
 [[nodiscard]] JointFriction friction(std::size_t joint) noexcept;
 
+/// Joint j's position, velocity and torque limits (SI units), the table every layer takes them from.
+[[nodiscard]] JointLimits joint_limits(std::size_t joint) noexcept;
+/// The torque limits of both arms [Nm], arm 1 then arm 2 (the defaults of the law, the simulation port, the
+/// FRI port and the emulated KRC).
+[[nodiscard]] Vec14 bimanual_torque_limits() noexcept;
+
 /// One LWR-4 arm: DH, inertias, limits; base at the identity of tau_b, TCP = flange, no payload.
 /// Finalized (finalize_arm_model has succeeded).
 [[nodiscard]] ArmModel make_arm_model() noexcept;

@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "coop/model/lwr4.hpp"
 #include "coop/hal/fri/fri_protocol.hpp"
 #include "coop/hal/fri/fri_supervisor.hpp"
 #include "coop/hal/robot_port.hpp"
@@ -72,7 +73,7 @@ struct FriPortConfig {
   std::uint32_t switch_cycles = 10;   ///< echo cycles after both arms report COMMAND
   /// Symmetric limits of the controller's full torque [Nm]: write() clips to them (kSaturated); addJntTrq
   /// is clipped to them too.
-  Vec14 tau_max = (Vec14() << 176, 176, 100, 100, 100, 38, 38, 176, 176, 100, 100, 100, 38, 38).finished();
+  Vec14 tau_max = lwr4::bimanual_torque_limits();
   /// Joint position limits of the commanded positions [rad] (LWR-4: 170, 120, 170, 120, 170, 120, 170 deg).
   Vec7 q_max = (Vec7() << 2.9671, 2.0944, 2.9671, 2.0944, 2.9671, 2.0944, 2.9671).finished();
   /// Faster than this between two measurements is implausible (a corrupted datagram) [rad/s].

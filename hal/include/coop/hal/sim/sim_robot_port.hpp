@@ -3,6 +3,7 @@
 // when given a CyclePacer (hal::PeriodicPacer over platform/posix). No heap.
 #pragma once
 
+#include "coop/model/lwr4.hpp"
 #include "coop/hal/robot_port.hpp"
 #include "coop/hal/sim/plant.hpp"
 
@@ -10,7 +11,7 @@ namespace coop::hal::sim {
 
 struct SimPortConfig {
   /// Symmetric torque limits per joint [Nm]; write() clips to them (default: the LWR-4 table).
-  Vec14 tau_max = (Vec14() << 176, 176, 100, 100, 100, 38, 38, 176, 176, 100, 100, 100, 38, 38).finished();
+  Vec14 tau_max = lwr4::bimanual_torque_limits();
   /// Consecutive missed cycles tolerated (the last command is held); one more puts both arms in fault.
   std::uint32_t max_missed_cycles = 20;
   /// In fault the simulated brakes act as joint damping [Nm s/rad] (no motor torque).
