@@ -12,6 +12,7 @@
 #include "coop/hal/fri/fri_robot_port.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
+#include "hold_law.hpp"
 #include "krc_emulator.hpp"
 #include "lockstep_transport.hpp"
 
@@ -63,23 +64,6 @@ struct LockstepRig {
     krc.set_step_hook(&Guide::hook, &guide);
     link.reset(new fri_sim::LockstepTransport(krc));
     port.reset(new hal::fri::FriRobotPort(*link, pc));
-  }
-};
-
-/// A simple law for the transport tests: full gravity (with the plate's share) + joint PD to q_ref.
-struct HoldLaw {
-  BimanualModel model = make_default_bimanual_model();
-  BimanualData data;
-  Vec14 q_ref = home_q(model);
-  Vec14 tau(const hal::RobotState& s) {
-    Vec14 q, qd;
-    q << s.arm[0].q, s.arm[1].q;
-    qd << s.arm[0].qd, s.arm[1].qd;
-    std::array<ArmKinDyn, 2> arms;
-    (void)compute_bimanual_tick(model, data, q, qd, arms);
-    Vec14 g;
-    g << arms[0].g, arms[1].g;
-    return g + 300.0 * (q_ref - q) - 30.0 * qd;
   }
 };
 

@@ -1,8 +1,5 @@
 // The model against Orocos KDL 1.5 (ChainFkSolverPos_recursive, ChainJntToJacSolver, ChainJntToJacDotSolver,
-// ChainDynParam) built from the same ArmModel. The KDL chain: a fixed segment placing link frame 0 in tau_b,
-// seven RotZ segments with Frame::DH (standard DH: Rz(theta) Tz(d) Tx(a) Rx(alpha)), whose tip frame is
-// link frame i, so KDL's tip-frame inertia is the link inertia as given (COM in link frame i), and a fixed
-// segment to the TCP carrying the payload (given in the TCP frame = that segment's tip frame).
+// ChainDynParam) built from the same ArmModel (the chain: tests/support/kdl_chain.hpp).
 #include <CppUTest/TestHarness.h>
 
 #include <cstdio>
@@ -12,34 +9,16 @@
 #include <kdl/chainjnttojacdotsolver.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
+#include "kdl_chain.hpp"
 #include "model_test_support.hpp"
 
 using namespace coop;
 
 namespace {
 
-KDL::Frame to_kdl(const Pose& X) {
-  return KDL::Frame(KDL::Rotation(X.R(0, 0), X.R(0, 1), X.R(0, 2), X.R(1, 0), X.R(1, 1), X.R(1, 2), X.R(2, 0),
-                                  X.R(2, 1), X.R(2, 2)),
-                    KDL::Vector(X.p.x(), X.p.y(), X.p.z()));
-}
-KDL::RigidBodyInertia to_kdl(const RigidBodyInertia& b) {
-  const Mat3& I = b.inertia_com;
-  return KDL::RigidBodyInertia(b.mass, KDL::Vector(b.com.x(), b.com.y(), b.com.z()),
-                               KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
-}
+using kdl::to_kdl;
 
-KDL::Chain make_chain(const ArmModel& m) {
-  KDL::Chain chain;
-  chain.addSegment(KDL::Segment("base", KDL::Joint(KDL::Joint::None), to_kdl(m.base_b)));
-  for (std::size_t i = 0; i < 7; ++i) {
-    const DhJoint& j = m.dh[i];
-    chain.addSegment(KDL::Segment("link" + std::to_string(i + 1), KDL::Joint(KDL::Joint::RotZ),
-                                  KDL::Frame::DH(j.a, j.alpha, j.d, j.theta_offset), to_kdl(m.link[i])));
-  }
-  chain.addSegment(KDL::Segment("tcp", KDL::Joint(KDL::Joint::None), to_kdl(m.link7_to_tcp), to_kdl(m.payload)));
-  return chain;
-}
+KDL::Chain make_chain(const ArmModel& m) { return kdl::chain(m); }
 
 KDL::JntArray to_kdl(const Vec7& x) {
   KDL::JntArray a(7);

@@ -9,8 +9,7 @@
 //  - mass-matrix (crba / JntToMass / kinematics+comPos+crb+fullM), bias-forces (h: nonlinear_effects /
 //    JntToCoriolis+JntToGravity / kinematics+comPos+comVel+rne), jacobian, jdot-qdot, inverse-dynamics
 //    (rnea / ChainIdSolver_RNE).
-// The MuJoCo model comes from the tools/mjcf writer (compiled into this file: coop_bench links only the
-// core and the peers).
+// The MuJoCo model comes from the MJCF writer (coop::hal_mjcf, hal/sim/mjcf_writer.cpp).
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 #include <unistd.h>
@@ -27,7 +26,8 @@
 #include <random>
 #include <string>
 
-#include "../mjcf/mjcf_writer.cpp"  // NOLINT: the MJCF writer library (tools/mjcf), see above
+#include "../../tests/support/kdl_chain.hpp"
+#include "coop/hal/sim/mjcf_writer.hpp"
 #include "coop/model/algorithms.hpp"
 #include "coop/model/bimanual_model.hpp"
 #include "coop/model/lwr4.hpp"
@@ -65,29 +65,8 @@ const States& states() {
   return s;
 }
 
-// ---- KDL chain from the same parameters (as tests/model/test_model_kdl.cpp) ----
-KDL::Frame to_kdl(const coop::Pose& X) {
-  return KDL::Frame(KDL::Rotation(X.R(0, 0), X.R(0, 1), X.R(0, 2), X.R(1, 0), X.R(1, 1), X.R(1, 2), X.R(2, 0),
-                                  X.R(2, 1), X.R(2, 2)),
-                    KDL::Vector(X.p.x(), X.p.y(), X.p.z()));
-}
-KDL::RigidBodyInertia to_kdl(const coop::RigidBodyInertia& b) {
-  const coop::Mat3& I = b.inertia_com;
-  return KDL::RigidBodyInertia(b.mass, KDL::Vector(b.com.x(), b.com.y(), b.com.z()),
-                               KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
-}
-KDL::Chain kdl_chain() {
-  const coop::ArmModel& m = arm();
-  KDL::Chain chain;
-  chain.addSegment(KDL::Segment("base", KDL::Joint(KDL::Joint::None), to_kdl(m.base_b)));
-  for (std::size_t i = 0; i < 7; ++i) {
-    const coop::DhJoint& j = m.dh[i];
-    chain.addSegment(KDL::Segment("link" + std::to_string(i + 1), KDL::Joint(KDL::Joint::RotZ),
-                                  KDL::Frame::DH(j.a, j.alpha, j.d, j.theta_offset), to_kdl(m.link[i])));
-  }
-  chain.addSegment(KDL::Segment("tcp", KDL::Joint(KDL::Joint::None), to_kdl(m.link7_to_tcp), to_kdl(m.payload)));
-  return chain;
-}
+// ---- KDL chain from the same parameters (tests/support/kdl_chain.hpp) ----
+KDL::Chain kdl_chain() { return coop::kdl::chain(arm()); }
 
 struct Kdl {
   KDL::Chain chain = kdl_chain();

@@ -17,6 +17,7 @@
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
 #include "coop/model/bimanual_model.hpp"
+#include "../../tests/support/hold_law.hpp"
 #include "krc_emulator.hpp"
 #include "krc_udp.hpp"
 
@@ -75,20 +76,14 @@ int main(int argc, char** argv) {
   hal::fri::FriPortConfig pc;
   pc.max_consecutive_bad_cycles = 1000000;  // measure, never stop
   hal::fri::FriRobotPort port(transport, pc);
-  BimanualModel model = scene.model;
-  BimanualData data;
+  coop::test::HoldLaw law;  // gravity of the scene's model + joint PD to the start posture
+  law.model = scene.model;
+  law.q_ref = q0;
   hal::RobotState s;
   hal::RobotCommand c;
   while (!stop.load()) {
     (void)port.read(s);
-    Vec14 q, qd;
-    q << s.arm[0].q, s.arm[1].q;
-    qd << s.arm[0].qd, s.arm[1].qd;
-    std::array<ArmKinDyn, 2> arms;
-    (void)compute_bimanual_tick(model, data, q, qd, arms);
-    Vec14 g;
-    g << arms[0].g, arms[1].g;
-    c.tau = g + 300.0 * (q0 - q) - 30.0 * qd;
+    c.tau = law.tau(s);
     (void)port.write(c);
   }
   krc_thread.join();

@@ -18,31 +18,13 @@
 
 #include "coop/control/impedance.hpp"
 #include "coop/model/bimanual_model.hpp"
+#include "../../support/kdl_chain.hpp"
 
 namespace coop::reference {
 
-inline KDL::Frame to_kdl(const Pose& X) {
-  return KDL::Frame(KDL::Rotation(X.R(0, 0), X.R(0, 1), X.R(0, 2), X.R(1, 0), X.R(1, 1), X.R(1, 2), X.R(2, 0),
-                                  X.R(2, 1), X.R(2, 2)),
-                    KDL::Vector(X.p.x(), X.p.y(), X.p.z()));
-}
-inline KDL::RigidBodyInertia to_kdl(const RigidBodyInertia& b) {
-  const Mat3& I = b.inertia_com;
-  return KDL::RigidBodyInertia(b.mass, KDL::Vector(b.com.x(), b.com.y(), b.com.z()),
-                               KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
-}
+using kdl::to_kdl;
 /// The KDL chain of one arm of a coop model (same parameters: DH rows, links, TCP with the payload).
-inline KDL::Chain kdl_chain(const ArmModel& m) {
-  KDL::Chain chain;
-  chain.addSegment(KDL::Segment("base", KDL::Joint(KDL::Joint::None), to_kdl(m.base_b)));
-  for (std::size_t i = 0; i < 7; ++i) {
-    const DhJoint& j = m.dh[i];
-    chain.addSegment(KDL::Segment("link" + std::to_string(i + 1), KDL::Joint(KDL::Joint::RotZ),
-                                  KDL::Frame::DH(j.a, j.alpha, j.d, j.theta_offset), to_kdl(m.link[i])));
-  }
-  chain.addSegment(KDL::Segment("tcp", KDL::Joint(KDL::Joint::None), to_kdl(m.link7_to_tcp), to_kdl(m.payload)));
-  return chain;
-}
+inline KDL::Chain kdl_chain(const ArmModel& m) { return kdl::chain(m); }
 
 struct KdlArm {
   KDL::Chain chain;
