@@ -16,6 +16,12 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# Host builds: position-independent code, so the installed static libraries also link into a user's
+# shared library (e.g. a plugin). Board images are linked at fixed addresses and stay non-PIC.
+if(NOT COOP_BOARD)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Sanitizers apply to everything of a host build (core, tests, tools), so a finding fails its test.
 # UBSan's vptr check is off: it needs the typeinfo of every polymorphic class, and the core is built
 # without RTTI (a test calling a core class with virtual functions would not link).

@@ -11,7 +11,8 @@ include(CoopCoreRules)
 
 add_library(coop_hal STATIC src/robot_port.cpp)
 add_library(coop::hal ALIAS coop_hal)
-target_include_directories(coop_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(coop_hal PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(coop_hal PUBLIC coop::core)
 coop_apply_core_rules(coop_hal)
 
@@ -24,7 +25,8 @@ if(NOT COOP_BOARD)
   add_library(coop_hal_mjcf STATIC sim/mjcf_writer.cpp)
   add_library(coop::hal_mjcf ALIAS coop_hal_mjcf)
   target_link_libraries(coop_hal_mjcf PUBLIC coop::core)
-  target_include_directories(coop_hal_mjcf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(coop_hal_mjcf PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
   target_compile_options(coop_hal_mjcf PRIVATE -Wall -Wextra -Wshadow -Werror)
 
   # The porting layer's POSIX clocks as hal interfaces (coop/hal/posix/periodic_pacer.hpp).

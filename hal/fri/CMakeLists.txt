@@ -5,8 +5,8 @@ include(CoopCoreRules)
 
 add_library(coop_hal_fri STATIC src/fri_codec.cpp src/fri_supervisor.cpp src/fri_robot_port.cpp)
 add_library(coop::hal_fri ALIAS coop_hal_fri)
-target_include_directories(coop_hal_fri PUBLIC ${PROJECT_SOURCE_DIR}/hal/include)
-target_link_libraries(coop_hal_fri PUBLIC coop::core)
+# FriRobotPort is a hal::RobotPort (coop/hal/robot_port.hpp): coop::hal brings its headers and the core.
+target_link_libraries(coop_hal_fri PUBLIC coop::hal)
 coop_apply_core_rules(coop_hal_fri)
 
 if(NOT COOP_BOARD)
