@@ -71,7 +71,7 @@ set(coop_board_memory_args ${CMAKE_SIZE} ${CMAKE_NM} $<TARGET_FILE:coop-board>
 
 if(COOP_BOARD_MEMORY_MAP STREQUAL "mps2_an500")
   # Timing: run twice under QEMU -icount shift=0, identical instruction counts, worst ticks within the
-  # budgets of config.hpp (the image checks them; this checks it passed and both runs agree).
+  # budgets of the board's profile (platform/<board>/include/coop/platform/profile.h) (the image checks them; this checks it passed and both runs agree).
   add_test(NAME coop_board_timing
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_timing.sh ${COOP_QEMU_SYSTEM_ARM} $<TARGET_FILE:coop-board>
             ${coop_board_out})

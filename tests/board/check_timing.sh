@@ -6,7 +6,7 @@
 # runs: one tick then reads a whole period (1M instructions) too long, at a different tick in every run
 # (seen: tick 3684 in one run, 13574 in another). sleep=off jumps straight to the next timer deadline.
 #  - both runs end with exit code 0 and "coop-board: PASS" (the image checks its worst ticks against the
-#    budgets of config.hpp, no overrun of the 1 ms period, the stack guard band, the skill store),
+#    budgets of the board's profile, no overrun of the 1 ms period, the stack guard band, the skill store),
 #  - the timing lines (median, worst, worst position per class, the checksum of every tick's count) are
 #    identical between the runs.
 #   check_timing.sh QEMU IMAGE OUTDIR     (writes OUTDIR/run1.txt and run2.txt for the other tests)

@@ -55,14 +55,6 @@ inline constexpr std::size_t kCovarianceKernels = kShapeKernels;
 /// 480 MHz); a re-encoding then spreads over ~80 ticks (0.08 s).
 inline constexpr std::size_t kEncodeSamplesPerSlice = 20;
 
-// --- board timing budget (tests/board/coop_board) -----------------------------------------------
-/// Worst Controller::tick without a re-encoding slice on the Cortex-M7 board image, in executed
-/// instructions: a deterministic count under QEMU -icount shift=0, not a time. 100k instructions is 21 %
-/// of a 1 ms period at 480 MHz if one instruction took one cycle (docs/porting.md: the caveat).
-inline constexpr std::uint32_t kBoardControlTickBudget_instructions = 100000;
-/// Worst tick carrying an encoding or re-encoding slice (at most kEncodeSamplesPerSlice samples).
-inline constexpr std::uint32_t kBoardEncodeTickBudget_instructions = 250000;
-
 // --- skill store -------------------------------------------------------------------------------
 inline constexpr std::size_t kSkillBlobCapacity = 16384;  ///< bytes
 

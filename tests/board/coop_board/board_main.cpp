@@ -5,7 +5,7 @@
 //   - per tick the executed instructions of Controller::tick (QEMU -icount shift=0: a SysTick count is 40
 //     instructions), as median / worst / worst position, separately for control ticks and for ticks that
 //     carry an encoding or re-encoding slice (ControllerOutput::work_samples > 0), checked against the
-//     budgets of config.hpp; a checksum of every tick's count (identical runs give identical checksums),
+//     budgets of the board's profile (coop/platform/profile.h); a checksum of every tick's count (identical runs give identical checksums),
 //   - the whole cycle (simulated robot and person included) against the 1 ms period, overruns,
 //   - the painted-stack high-water mark and the guard band.
 // Ends with "coop-board: PASS" and exit code 0, or FAIL and 1 (a fault exits with 128 + n).
@@ -14,6 +14,7 @@
 #include "coop/config.hpp"
 #include "coop/platform/board.h"
 #include "coop/platform/console.h"
+#include "coop/platform/profile.h"
 #include "coop/platform/text.hpp"
 #include "scenario.hpp"
 
@@ -180,8 +181,8 @@ int main() {
   line.flush();
 
   bool ok = !sc.failed() && sc.finish();
-  ok = report(g_control, coop::config::kBoardControlTickBudget_instructions) && ok;
-  ok = report(g_encode, coop::config::kBoardEncodeTickBudget_instructions) && ok;
+  ok = report(g_control, COOP_PROFILE_CONTROL_TICK_BUDGET_INSTRUCTIONS) && ok;
+  ok = report(g_encode, COOP_PROFILE_ENCODE_TICK_BUDGET_INSTRUCTIONS) && ok;
   for (std::size_t st = 0; st < kStates; ++st) {
     if (g_state_ticks[st] == 0) continue;
     line << "timing control tick in " << coop::to_string(static_cast<coop::ControllerState>(st)) << ": ticks "

@@ -1,0 +1,14 @@
+/* The target profile of the Cortex-M7 board (ETL-style: one header per target with its figures; another
+ * board brings its own platform/<board>/include/coop/platform/profile.h). Read by the board images, never
+ * by the core. */
+#ifndef COOP_PLATFORM_PROFILE_H
+#define COOP_PLATFORM_PROFILE_H
+
+/* Worst Controller::tick without a re-encoding slice on this board, in executed instructions: a
+ * deterministic count under QEMU -icount shift=0, not a time. 100k instructions is 21 % of a 1 ms period
+ * at 480 MHz if one instruction took one cycle (docs/porting.md: the caveat). */
+#define COOP_PROFILE_CONTROL_TICK_BUDGET_INSTRUCTIONS 100000u
+/* Worst tick carrying an encoding or re-encoding slice (at most config::kEncodeSamplesPerSlice samples). */
+#define COOP_PROFILE_ENCODE_TICK_BUDGET_INSTRUCTIONS 250000u
+
+#endif
