@@ -13,11 +13,15 @@ namespace coop {
 
 namespace {
 
-using Mat7x12 = Eigen::Matrix<Scalar, 7, 12>;
+constexpr int kArmJoints = int(config::kJointsPerArm);  ///< 7
+constexpr int kJoints = int(config::kJoints);           ///< 14
+constexpr int kTask = int(config::kTaskDim);            ///< 12, eq. (18)
+
+using Mat7x12 = Eigen::Matrix<Scalar, kArmJoints, kTask>;
 
 /// Fixed start vector of the inverse iteration (normalised at use): mixed signs and unequal entries,
 /// so no symmetry of the bimanual task makes it orthogonal to a singular direction by construction.
-constexpr Scalar kStartVector[12] = {0.41, -0.29, 0.33, 0.23, -0.37, 0.31, -0.27, 0.43, 0.19, -0.35, 0.21, 0.25};
+constexpr Scalar kStartVector[kTask] = {0.41, -0.29, 0.33, 0.23, -0.37, 0.31, -0.27, 0.43, 0.19, -0.35, 0.21, 0.25};
 constexpr int kInverseIterations = 3;
 
 bool arm_finite(const ArmKinDyn& a) noexcept {
@@ -40,7 +44,7 @@ bool gains_finite(const ImpedanceGains& g) noexcept {
 void limit_and_store(Vec14& tau, const ControlParams& params, ControlData& data, ControlFlags& flags) noexcept {
   if (data.has_tau_prev && params.tau_rate_max > Scalar(0) && params.dt > Scalar(0)) {
     const Scalar step = params.tau_rate_max * params.dt;
-    for (int i = 0; i < 14; ++i) {
+    for (int i = 0; i < kJoints; ++i) {
       const Scalar lo = data.tau_prev[i] - step, hi = data.tau_prev[i] + step;
       if (tau[i] < lo) {
         tau[i] = lo;
@@ -51,7 +55,7 @@ void limit_and_store(Vec14& tau, const ControlParams& params, ControlData& data,
       }
     }
   }
-  for (int i = 0; i < 14; ++i) {
+  for (int i = 0; i < kJoints; ++i) {
     const Scalar m = std::fabs(params.tau_max[i]);
     if (!(tau[i] >= -m)) {  // also catches NaN (cannot reach here)
       tau[i] = -m;
@@ -104,11 +108,11 @@ void fallback_torque(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14
                      ControlData& data, ControlOutput& out) noexcept {
   Vec14 tau;
   // Gravity and load compensation: the model's g where finite, else the last finite one.
-  if (arm_1.g.allFinite()) data.g_last.head<7>() = arm_1.g;
-  if (arm_2.g.allFinite()) data.g_last.tail<7>() = arm_2.g;
+  if (arm_1.g.allFinite()) data.g_last.head<kArmJoints>() = arm_1.g;
+  if (arm_2.g.allFinite()) data.g_last.tail<kArmJoints>() = arm_2.g;
   tau = data.g_last;
   // Joint damping where the measured velocity is finite.
-  for (int i = 0; i < 14; ++i) {
+  for (int i = 0; i < kJoints; ++i) {
     if (std::isfinite(qdot[i])) tau[i] -= params.fallback_damping[i] * qdot[i];
   }
   out.flags.fallback = true;
@@ -136,8 +140,8 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   }
   const Quat q_ad(reference.absolute.q.coeffs() / n_qa);
   const Quat q_rd(reference.relative.q.coeffs() / n_qr);
-  data.g_last.head<7>() = arm_1.g;
-  data.g_last.tail<7>() = arm_2.g;
+  data.g_last.head<kArmJoints>() = arm_1.g;
+  data.g_last.tail<kArmJoints>() = arm_2.g;
 
   // --- task space (11)-(22) ------------------------------------------------------------------------
   const Status ts_status = compute_task_space(arm_1, arm_2, qdot, data.ts, params.q_r_nominal);
@@ -155,9 +159,9 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
     return Status::kSingular;
   }
   for (int i = 0; i < 2; ++i) {
-    data.W[i] = ts.J_e.middleCols<7>(7 * i).transpose();
+    data.W[i] = ts.J_e.middleCols<kArmJoints>(kArmJoints * i).transpose();
     // column by column: Eigen's matrix-RHS triangular solve goes through its blocked (heap-capable) kernel
-    for (int c = 0; c < 12; ++c) data.llt_H[i].matrixL().solveInPlace(data.W[i].col(c));
+    for (int c = 0; c < kTask; ++c) data.llt_H[i].matrixL().solveInPlace(data.W[i].col(c));
   }
   // lazyProduct: coefficient-based, unrolled for these small fixed sizes (no GEMM blocking machinery)
   data.Minv.noalias() = data.W[0].transpose().lazyProduct(data.W[0]);
@@ -171,10 +175,10 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
     return Status::kSingular;
   }
   const Scalar diag_min = diag_max * Scalar(1e-12);  // a zero row of J_e: keep the scaling finite
-  for (int i = 0; i < 12; ++i) data.jacobi[i] = Scalar(1) / std::sqrt(diag[i] > diag_min ? diag[i] : diag_min);
+  for (int i = 0; i < kTask; ++i) data.jacobi[i] = Scalar(1) / std::sqrt(diag[i] > diag_min ? diag[i] : diag_min);
   Mat12 A;
-  for (int c = 0; c < 12; ++c)
-    for (int r = 0; r < 12; ++r) A(r, c) = data.jacobi[r] * data.Minv(r, c) * data.jacobi[c];
+  for (int c = 0; c < kTask; ++c)
+    for (int r = 0; r < kTask; ++r) A(r, c) = data.jacobi[r] * data.Minv(r, c) * data.jacobi[c];
   const Scalar floor = params.lambda_floor > Scalar(0) ? params.lambda_floor : Scalar(0);
   bool use_eigen = true;
   data.llt_A.compute(A);
@@ -192,7 +196,7 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   }
   data.use_eigen = use_eigen;
   if (use_eigen) {
-    symmetric_eigen_jacobi<12>(A, data.eig_lambda, data.eig_V);
+    symmetric_eigen_jacobi<kTask>(A, data.eig_lambda, data.eig_V);
     if (!data.eig_lambda.allFinite() || !data.eig_V.allFinite()) {
       fallback_torque(arm_1, arm_2, qdot, params, data, out);
       return Status::kSingular;
@@ -200,7 +204,7 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
     Vec12 inv_lambda;
     const Vec12& lambda = data.eig_lambda;  // unsorted
     out.lambda_min_scaled = lambda.minCoeff();
-    for (int i = 0; i < 12; ++i) {
+    for (int i = 0; i < kTask; ++i) {
       const bool floored = !(lambda[i] >= floor);
       if (floored) out.flags.damped = true;
       const Scalar l = floored ? floor : lambda[i];
@@ -258,10 +262,10 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   }
   Vec14 tau;
   tau.noalias() = ts.J_e.transpose() * f;
-  tau.head<7>().noalias() += arm_1.H * theta_0.head<7>();
-  tau.tail<7>().noalias() += arm_2.H * theta_0.tail<7>();
-  tau.head<7>() += arm_1.h;
-  tau.tail<7>() += arm_2.h;
+  tau.head<kArmJoints>().noalias() += arm_1.H * theta_0.head<kArmJoints>();
+  tau.tail<kArmJoints>().noalias() += arm_2.H * theta_0.tail<kArmJoints>();
+  tau.head<kArmJoints>() += arm_1.h;
+  tau.tail<kArmJoints>() += arm_2.h;
 
   // --- finiteness of the output, then limits ----------------------------------------------------------
   if (!tau.allFinite()) {
@@ -276,8 +280,8 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
 ControlParams params_with_model_limits(const BimanualModel& model, const ControlParams& params) noexcept {
   ControlParams p = params;
   for (std::size_t a = 0; a < 2; ++a) {
-    for (std::size_t j = 0; j < 7; ++j) {
-      const int i = int(7 * a + j);
+    for (std::size_t j = 0; j < config::kJointsPerArm; ++j) {
+      const int i = int(config::kJointsPerArm * a + j);
       const Scalar limit = model.arm[a].limits[j].tau_max;
       if (std::isfinite(limit) && limit > Scalar(0) && limit < std::fabs(p.tau_max[i])) p.tau_max[i] = limit;
     }
@@ -307,7 +311,7 @@ Status task_inertia(const ControlData& data, Mat12& M_e) noexcept {
     M_e = data.M_e;
   } else {
     Mat12 A_inv = Mat12::Identity();
-    for (int c = 0; c < 12; ++c) A_inv.col(c) = data.llt_A.solve(A_inv.col(c));
+    for (int c = 0; c < kTask; ++c) A_inv.col(c) = data.llt_A.solve(A_inv.col(c));
     M_e = data.jacobi.asDiagonal() * A_inv * data.jacobi.asDiagonal();
   }
   return Status::kOk;
@@ -315,8 +319,8 @@ Status task_inertia(const ControlData& data, Mat12& M_e) noexcept {
 
 Status apply_inverse_inertia(const ControlData& data, const Vec14& x, Vec14& y) noexcept {
   if (!data.factors_valid) return Status::kNotReady;
-  y.head<7>() = data.llt_H[0].solve(x.head<7>());
-  y.tail<7>() = data.llt_H[1].solve(x.tail<7>());
+  y.head<kArmJoints>() = data.llt_H[0].solve(x.head<kArmJoints>());
+  y.tail<kArmJoints>() = data.llt_H[1].solve(x.tail<kArmJoints>());
   return Status::kOk;
 }
 
@@ -326,8 +330,8 @@ Status dynamically_consistent_inverse(const ControlData& data, Mat14x12& Jbar_e)
   const Mat12x14& J_e = data.ts.J_e;
   Mat7x12 Hinv_JT;
   for (int i = 0; i < 2; ++i) {
-    for (int c = 0; c < 12; ++c) Hinv_JT.col(c) = data.llt_H[i].solve(J_e.row(c).segment<7>(7 * i).transpose());
-    Jbar_e.middleRows<7>(7 * i).noalias() = Hinv_JT.lazyProduct(M_e);
+    for (int c = 0; c < kTask; ++c) Hinv_JT.col(c) = data.llt_H[i].solve(J_e.row(c).segment<kArmJoints>(kArmJoints * i).transpose());
+    Jbar_e.middleRows<kArmJoints>(kArmJoints * i).noalias() = Hinv_JT.lazyProduct(M_e);
   }
   return Status::kOk;
 }
