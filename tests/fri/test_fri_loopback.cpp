@@ -61,6 +61,39 @@ void hold_and_move(Port& port, Vec14* q_out, int cycles) {
 
 constexpr int kHoldCycles = 1000;
 
+/// The emulated KRC on a model plant with the scenario's person, and the FRI port over real UDP sockets on
+/// 127.0.0.1 (free ports: several test runs may share the machine), stepped on simulated time.
+struct UdpRig {
+  hal::sim::SceneParams scene = hal::sim::default_scene();
+  std::unique_ptr<hal::sim::ModelPlant> plant{new hal::sim::ModelPlant};
+  std::unique_ptr<fri_sim::KrcEmulator> krc{new fri_sim::KrcEmulator};
+  coop::test::Guide guide;
+  fri::FriUdpTransport remote;
+  fri_sim::KrcUdpDriver driver;
+  std::unique_ptr<fri_sim::SteppedUdpTransport> transport;
+  std::unique_ptr<fri::FriRobotPort> port;
+
+  UdpRig() {
+    CHECK(ok(plant->configure(scene)));
+    CHECK(ok(krc->configure(*plant, scene.model, fri_sim::KrcEmulatorConfig{})));
+    CHECK(ok(krc->reset(coop::test::home_q(scene.model))));
+    guide.start = plant->state().plate_b.p;
+    krc->set_step_hook(&coop::test::Guide::hook, &guide);
+    fri::FriUdpConfig uc;
+    for (auto& a : uc.arm) {
+      a.local_address = "127.0.0.1";
+      a.local_port = 0;
+    }
+    CHECK(ok(remote.open(uc)));
+    fri_sim::KrcUdpConfig kc;
+    kc.remote_port[0] = remote.local_port(0);
+    kc.remote_port[1] = remote.local_port(1);
+    CHECK(ok(driver.open(kc)));
+    transport.reset(new fri_sim::SteppedUdpTransport(*krc, driver, remote));
+    port.reset(new fri::FriRobotPort(*transport, fri::FriPortConfig{}));
+  }
+};
+
 }  // namespace
 
 TEST(FriLoopback, OverTheSocketsBitForBitAsInMemory) {
@@ -70,29 +103,9 @@ TEST(FriLoopback, OverTheSocketsBitForBitAsInMemory) {
     hold_and_move(*rig.port, q_memory, kHoldCycles);
     CHECK(rig.port->phase() == fri::FriPortPhase::kCommanding);
   }
-  const hal::sim::SceneParams scene = hal::sim::default_scene();
-  std::unique_ptr<hal::sim::ModelPlant> plant(new hal::sim::ModelPlant);
-  CHECK(ok(plant->configure(scene)));
-  std::unique_ptr<fri_sim::KrcEmulator> krc(new fri_sim::KrcEmulator);
-  CHECK(ok(krc->configure(*plant, scene.model, fri_sim::KrcEmulatorConfig{})));
-  CHECK(ok(krc->reset(coop::test::home_q(scene.model))));
-  coop::test::Guide guide;  // as in the rig (off: no force)
-  guide.start = plant->state().plate_b.p;
-  krc->set_step_hook(&coop::test::Guide::hook, &guide);
-  fri::FriUdpConfig uc;
-  for (auto& a : uc.arm) {
-    a.local_address = "127.0.0.1";
-    a.local_port = 0;
-  }
-  fri::FriUdpTransport remote;
-  CHECK(ok(remote.open(uc)));
-  fri_sim::KrcUdpConfig kc;
-  kc.remote_port[0] = remote.local_port(0);
-  kc.remote_port[1] = remote.local_port(1);
-  fri_sim::KrcUdpDriver driver;
-  CHECK(ok(driver.open(kc)));
-  fri_sim::SteppedUdpTransport transport(*krc, driver, remote);
-  fri::FriRobotPort port(transport, fri::FriPortConfig{});
+  UdpRig rig;  // the person's guide stays off, as in the lock-step rig
+  fri::FriRobotPort& port = *rig.port;
+  const fri_sim::SteppedUdpTransport& transport = *rig.transport;
   hold_and_move(port, q_udp, kHoldCycles);
   CHECK(port.phase() == fri::FriPortPhase::kCommanding);
   CHECK_EQUAL(0, std::memcmp(q_memory, q_udp, sizeof q_udp));
@@ -100,8 +113,9 @@ TEST(FriLoopback, OverTheSocketsBitForBitAsInMemory) {
   CHECK_EQUAL(transport.stats().measurements_sent, transport.stats().measurements_received);
   CHECK_EQUAL(transport.stats().commands_sent, transport.stats().commands_received);
   // it moved: the comparison is not of two resting arms
-  std::printf("\n  moved %.3f rad at most, %.3f at least\n", (q_udp[kHoldCycles - 1] - q_udp[0]).cwiseAbs().maxCoeff(), (q_udp[kHoldCycles - 1] - q_udp[0]).cwiseAbs().minCoeff());
-  CHECK((q_udp[kHoldCycles - 1] - q_udp[0]).cwiseAbs().maxCoeff() > 0.05);
+  const double moved = (q_udp[kHoldCycles - 1] - q_udp[0]).cwiseAbs().maxCoeff();
+  std::printf("\n  bit for bit over %d cycles; the arms moved up to %.3f rad\n", kHoldCycles, moved);
+  CHECK(moved > 0.05);
 }
 
 #ifndef COOP_FRI_LOOPBACK_SHORT
@@ -119,30 +133,11 @@ TEST(FriLoopback, TheControllerOverFriTracksTheInProcessScenario) {
   CHECK(r_ref.completed);
 
   // --- over FRI on loopback ---
-  std::unique_ptr<hal::sim::ModelPlant> plant(new hal::sim::ModelPlant);
-  CHECK(ok(plant->configure(scene)));
-  std::unique_ptr<fri_sim::KrcEmulator> krc(new fri_sim::KrcEmulator);
-  CHECK(ok(krc->configure(*plant, scene.model, fri_sim::KrcEmulatorConfig{})));
-  CHECK(ok(krc->reset(coop::test::home_q(scene.model))));
-  coop::test::Guide guide;
-  guide.start = plant->state().plate_b.p;
-  krc->set_step_hook(&coop::test::Guide::hook, &guide);
-
-  fri::FriUdpConfig uc;
-  for (auto& a : uc.arm) {
-    a.local_address = "127.0.0.1";
-    a.local_port = 0;  // any free port: several test runs may share the machine
-  }
-  fri::FriUdpTransport remote;
-  CHECK(ok(remote.open(uc)));
-  fri_sim::KrcUdpConfig kc;
-  kc.remote_port[0] = remote.local_port(0);
-  kc.remote_port[1] = remote.local_port(1);
-  fri_sim::KrcUdpDriver driver;
-  CHECK(ok(driver.open(kc)));
-  fri_sim::SteppedUdpTransport transport(*krc, driver, remote);
-
-  fri::FriRobotPort port(transport, fri::FriPortConfig{});
+  UdpRig rig;
+  fri::FriRobotPort& port = *rig.port;
+  const fri_sim::SteppedUdpTransport& transport = *rig.transport;
+  fri_sim::KrcEmulator* krc = rig.krc.get();
+  coop::test::Guide& guide = rig.guide;
   auto c_fri = coop::test::make_controller(scene.model);
   const coop::test::ScenarioResult r = coop::test::run_scenario(port, *c_fri, guide);
   CHECK(ok(transport.last_tick_status()));

@@ -5,6 +5,56 @@ namespace coop::tools {
 
 using namespace coop::hal;
 
+namespace {
+
+/// One datagram through `receive(timeout_ns)`. While `in_flight` says one is on its way through the kernel,
+/// it is waited for in real time (up to bound_ns), never on simulated time; one not there by then is
+/// counted lost in transit. A datagram taken (frame or malformed) leaves the in-flight count.
+template <class Receive>
+Status take_datagram(Receive&& receive, std::uint64_t& in_flight, std::int64_t bound_ns, LockstepStats& stats) noexcept {
+  Status s = receive(std::int64_t(0));
+  if (s == Status::kNotReady && in_flight > 0) {
+    const std::int64_t start = monotonic_ns();
+    for (std::int64_t left = bound_ns; s == Status::kNotReady && left > 0; left = bound_ns - (monotonic_ns() - start))
+      s = receive(left);
+    if (s == Status::kNotReady) {
+      stats.lost_in_transit += in_flight;
+      in_flight = 0;
+    }
+  }
+  if (s != Status::kNotReady && s != Status::kWrongState && in_flight > 0) --in_flight;
+  return s;
+}
+
+/// The master's receive in lock-step: take what is there; else let the drives serve what reached them
+/// (`serve`), and take their answer; else move simulated time to the next held-back frame (`next_due`)
+/// or to the deadline. Bounded: each round returns, serves, or moves time (to at most the 64 frames the
+/// drives can hold back, then the deadline).
+template <class Take, class Serve, class NextDue>
+Status lockstep_receive(Take&& take, Serve&& serve, NextDue&& next_due, const std::uint64_t& to_master_in_flight,
+                        SimulatedClock& clock, std::int64_t timeout_ns, LockstepStats& stats) noexcept {
+  const std::int64_t end = clock.now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  for (int round = 0; round < 4096; ++round) {
+    const Status s = take();
+    if (s != Status::kNotReady) return s;
+    const Status served = serve();
+    if (!ok(served)) return served;
+    if (to_master_in_flight > 0) continue;  // the drives answered on this carrier
+    // Nothing is on its way to this carrier: the wait runs to the next held-back frame or to the deadline.
+    const std::int64_t due = next_due();
+    if (due >= 0 && due <= end) {
+      clock.advance_to(due);
+      continue;
+    }
+    if (timeout_ns > 0) ++stats.simulated_waits;
+    clock.advance_to(end);
+    return Status::kNotReady;
+  }
+  return Status::kNotReady;
+}
+
+}  // namespace
+
 // ---- SimulatedClock ----------------------------------------------------------------------------------------
 
 void SimulatedClock::wait_next_cycle() noexcept {
@@ -37,20 +87,8 @@ LockstepCan::LockstepCan(can::CanCarrier* const* master_inner, can::CanCarrier* 
 }
 
 Status LockstepCan::take(can::CanCarrier& inner, std::uint64_t& in_flight, can::CanFrame& frame) noexcept {
-  Status s = inner.receive(frame, 0);
-  if (s == Status::kNotReady && in_flight > 0) {
-    // Known to be on its way through the kernel: wait for it in real time, never on simulated time.
-    const std::int64_t start = monotonic_ns();
-    for (std::int64_t left = transit_bound_ns_; s == Status::kNotReady && left > 0;
-         left = transit_bound_ns_ - (monotonic_ns() - start))
-      s = inner.receive(frame, left);
-    if (s == Status::kNotReady) {
-      stats_.lost_in_transit += in_flight;
-      in_flight = 0;
-    }
-  }
-  if (s != Status::kNotReady && s != Status::kWrongState && in_flight > 0) --in_flight;  // a datagram was taken
-  return s;
+  return take_datagram([&](std::int64_t timeout_ns) { return inner.receive(frame, timeout_ns); }, in_flight,
+                       transit_bound_ns_, stats_);
 }
 
 Status LockstepCan::MasterSide::send(const can::CanFrame& frame) noexcept {
@@ -64,28 +102,10 @@ Status LockstepCan::MasterSide::send(const can::CanFrame& frame) noexcept {
 
 Status LockstepCan::MasterSide::receive(can::CanFrame& frame, std::int64_t timeout_ns) noexcept {
   LockstepCan& o = *owner;
-  const std::int64_t end = o.clock_.now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
-  // Bounded: each round either returns, or serves the drives, or moves simulated time to a held-back
-  // frame's due time (at most the 64 the drives can hold), or to the deadline.
-  for (int round = 0; round < 4096; ++round) {
-    const Status s = o.take(*inner, o.to_master_in_flight_[bus], frame);
-    if (s != Status::kNotReady) return s;
-    if (o.drives_ != nullptr) {
-      const Status served = o.drives_->poll(0);
-      if (!ok(served)) return served;
-    }
-    if (o.to_master_in_flight_[bus] > 0) continue;  // the drives answered on this bus
-    // Nothing is on its way to this bus: the wait runs to the next held-back frame or to the deadline.
-    const std::int64_t due = o.drives_ != nullptr ? o.drives_->next_due_ns() : -1;
-    if (due >= 0 && due <= end) {
-      o.clock_.advance_to(due);
-      continue;
-    }
-    if (timeout_ns > 0) ++o.stats_.simulated_waits;
-    o.clock_.advance_to(end);
-    return Status::kNotReady;
-  }
-  return Status::kNotReady;
+  return lockstep_receive([&] { return o.take(*inner, o.to_master_in_flight_[bus], frame); },
+                          [&] { return o.drives_ != nullptr ? o.drives_->poll(0) : Status::kOk; },
+                          [&] { return o.drives_ != nullptr ? o.drives_->next_due_ns() : std::int64_t(-1); },
+                          o.to_master_in_flight_[bus], o.clock_, timeout_ns, o.stats_);
 }
 
 Status LockstepCan::DriveSide::send(const can::CanFrame& frame) noexcept {
@@ -115,19 +135,8 @@ LockstepEthercat::LockstepEthercat(ethercat::EthercatCarrier& master_inner, ethe
 
 Status LockstepEthercat::take(ethercat::EthercatCarrier& inner, std::uint64_t& in_flight, std::uint8_t* bytes,
                               std::size_t capacity, std::size_t& size) noexcept {
-  Status s = inner.receive(bytes, capacity, size, 0);
-  if (s == Status::kNotReady && in_flight > 0) {
-    const std::int64_t start = monotonic_ns();
-    for (std::int64_t left = transit_bound_ns_; s == Status::kNotReady && left > 0;
-         left = transit_bound_ns_ - (monotonic_ns() - start))
-      s = inner.receive(bytes, capacity, size, left);
-    if (s == Status::kNotReady) {
-      stats_.lost_in_transit += in_flight;
-      in_flight = 0;
-    }
-  }
-  if (s != Status::kNotReady && s != Status::kWrongState && in_flight > 0) --in_flight;
-  return s;
+  return take_datagram([&](std::int64_t timeout_ns) { return inner.receive(bytes, capacity, size, timeout_ns); },
+                       in_flight, transit_bound_ns_, stats_);
 }
 
 Status LockstepEthercat::MasterSide::send(const std::uint8_t* bytes, std::size_t size) noexcept {
@@ -142,28 +151,18 @@ Status LockstepEthercat::MasterSide::send(const std::uint8_t* bytes, std::size_t
 Status LockstepEthercat::MasterSide::receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
                                              std::int64_t timeout_ns) noexcept {
   LockstepEthercat& o = *owner;
-  const std::int64_t end = o.clock_.now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
-  for (int round = 0; round < 4096; ++round) {
-    const Status s = o.take(*inner, o.to_master_in_flight_, bytes, capacity, size);
-    if (s != Status::kNotReady) return s;
-    if (o.drives_ != nullptr) {
-      // The slaves take one frame per poll: serve all that reached them, then release what is due.
-      do {
-        const Status served = o.drives_->poll(0);
-        if (!ok(served)) return served;
-      } while (o.to_drives_in_flight_ > 0);
-    }
-    if (o.to_master_in_flight_ > 0) continue;
-    const std::int64_t due = o.drives_ != nullptr ? o.drives_->next_due_ns() : -1;
-    if (due >= 0 && due <= end) {
-      o.clock_.advance_to(due);
-      continue;
-    }
-    if (timeout_ns > 0) ++o.stats_.simulated_waits;
-    o.clock_.advance_to(end);
-    return Status::kNotReady;
-  }
-  return Status::kNotReady;
+  auto serve = [&] {
+    // The slaves take one frame per poll: serve all that reached them, then release what is due.
+    if (o.drives_ == nullptr) return Status::kOk;
+    Status served = Status::kOk;
+    do {
+      served = o.drives_->poll(0);
+    } while (ok(served) && o.to_drives_in_flight_ > 0);
+    return served;
+  };
+  return lockstep_receive([&] { return o.take(*inner, o.to_master_in_flight_, bytes, capacity, size); }, serve,
+                          [&] { return o.drives_ != nullptr ? o.drives_->next_due_ns() : std::int64_t(-1); },
+                          o.to_master_in_flight_, o.clock_, timeout_ns, o.stats_);
 }
 
 Status LockstepEthercat::DriveSide::send(const std::uint8_t* bytes, std::size_t size) noexcept {
