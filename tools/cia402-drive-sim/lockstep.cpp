@@ -78,6 +78,7 @@ LockstepCan::LockstepCan(can::CanCarrier* const* master_inner, can::CanCarrier* 
     master_[b].owner = this;
     master_[b].inner = master_inner[b];
     master_[b].bus = b;
+    master_[b].master = true;
     drive_[b].owner = this;
     drive_[b].inner = drive_inner[b];
     drive_[b].bus = b;
@@ -91,35 +92,22 @@ Status LockstepCan::take(can::CanCarrier& inner, std::uint64_t& in_flight, can::
                        transit_bound_ns_, stats_);
 }
 
-Status LockstepCan::MasterSide::send(const can::CanFrame& frame) noexcept {
-  const Status s = inner->send(frame);
+Status LockstepCan::send(End& end, const can::CanFrame& frame) noexcept {
+  const Status s = end.inner->send(frame);
   if (ok(s)) {
-    ++owner->to_drives_in_flight_[bus];
-    ++owner->stats_.to_drives;
+    ++(end.master ? to_drives_in_flight_[end.bus] : to_master_in_flight_[end.bus]);
+    ++(end.master ? stats_.to_drives : stats_.from_drives);
   }
   return s;
 }
 
-Status LockstepCan::MasterSide::receive(can::CanFrame& frame, std::int64_t timeout_ns) noexcept {
-  LockstepCan& o = *owner;
-  return lockstep_receive([&] { return o.take(*inner, o.to_master_in_flight_[bus], frame); },
-                          [&] { return o.drives_ != nullptr ? o.drives_->poll(0) : Status::kOk; },
-                          [&] { return o.drives_ != nullptr ? o.drives_->next_due_ns() : std::int64_t(-1); },
-                          o.to_master_in_flight_[bus], o.clock_, timeout_ns, o.stats_);
-}
-
-Status LockstepCan::DriveSide::send(const can::CanFrame& frame) noexcept {
-  const Status s = inner->send(frame);
-  if (ok(s)) {
-    ++owner->to_master_in_flight_[bus];
-    ++owner->stats_.from_drives;
-  }
-  return s;
-}
-
-Status LockstepCan::DriveSide::receive(can::CanFrame& frame, std::int64_t) noexcept {
-  // The drives never wait in lock-step: they are served when the master waits.
-  return owner->take(*inner, owner->to_drives_in_flight_[bus], frame);
+Status LockstepCan::receive(End& end, can::CanFrame& frame, std::int64_t timeout_ns) noexcept {
+  const std::size_t b = end.bus;
+  if (!end.master) return take(*end.inner, to_drives_in_flight_[b], frame);  // the drives never wait
+  return lockstep_receive([&] { return take(*end.inner, to_master_in_flight_[b], frame); },
+                          [&] { return drives_ != nullptr ? drives_->poll(0) : Status::kOk; },
+                          [&] { return drives_ != nullptr ? drives_->next_due_ns() : std::int64_t(-1); },
+                          to_master_in_flight_[b], clock_, timeout_ns, stats_);
 }
 
 // ---- LockstepEthercat ------------------------------------------------------------------------------------------
@@ -129,6 +117,7 @@ LockstepEthercat::LockstepEthercat(ethercat::EthercatCarrier& master_inner, ethe
     : clock_(clock) {
   master_.owner = this;
   master_.inner = &master_inner;
+  master_.master = true;
   drive_.owner = this;
   drive_.inner = &drive_inner;
 }
@@ -139,44 +128,30 @@ Status LockstepEthercat::take(ethercat::EthercatCarrier& inner, std::uint64_t& i
                        in_flight, transit_bound_ns_, stats_);
 }
 
-Status LockstepEthercat::MasterSide::send(const std::uint8_t* bytes, std::size_t size) noexcept {
-  const Status s = inner->send(bytes, size);
+Status LockstepEthercat::send(End& end, const std::uint8_t* bytes, std::size_t size) noexcept {
+  const Status s = end.inner->send(bytes, size);
   if (ok(s)) {
-    ++owner->to_drives_in_flight_;
-    ++owner->stats_.to_drives;
+    ++(end.master ? to_drives_in_flight_ : to_master_in_flight_);
+    ++(end.master ? stats_.to_drives : stats_.from_drives);
   }
   return s;
 }
 
-Status LockstepEthercat::MasterSide::receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
-                                             std::int64_t timeout_ns) noexcept {
-  LockstepEthercat& o = *owner;
+Status LockstepEthercat::receive(End& end, std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
+                                 std::int64_t timeout_ns) noexcept {
+  if (!end.master) return take(*end.inner, to_drives_in_flight_, bytes, capacity, size);  // never waits
   auto serve = [&] {
     // The slaves take one frame per poll: serve all that reached them, then release what is due.
-    if (o.drives_ == nullptr) return Status::kOk;
+    if (drives_ == nullptr) return Status::kOk;
     Status served = Status::kOk;
     do {
-      served = o.drives_->poll(0);
-    } while (ok(served) && o.to_drives_in_flight_ > 0);
+      served = drives_->poll(0);
+    } while (ok(served) && to_drives_in_flight_ > 0);
     return served;
   };
-  return lockstep_receive([&] { return o.take(*inner, o.to_master_in_flight_, bytes, capacity, size); }, serve,
-                          [&] { return o.drives_ != nullptr ? o.drives_->next_due_ns() : std::int64_t(-1); },
-                          o.to_master_in_flight_, o.clock_, timeout_ns, o.stats_);
-}
-
-Status LockstepEthercat::DriveSide::send(const std::uint8_t* bytes, std::size_t size) noexcept {
-  const Status s = inner->send(bytes, size);
-  if (ok(s)) {
-    ++owner->to_master_in_flight_;
-    ++owner->stats_.from_drives;
-  }
-  return s;
-}
-
-Status LockstepEthercat::DriveSide::receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size,
-                                            std::int64_t) noexcept {
-  return owner->take(*inner, owner->to_drives_in_flight_, bytes, capacity, size);
+  return lockstep_receive([&] { return take(*end.inner, to_master_in_flight_, bytes, capacity, size); }, serve,
+                          [&] { return drives_ != nullptr ? drives_->next_due_ns() : std::int64_t(-1); },
+                          to_master_in_flight_, clock_, timeout_ns, stats_);
 }
 
 }  // namespace coop::tools

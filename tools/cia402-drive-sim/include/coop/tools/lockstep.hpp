@@ -90,29 +90,26 @@ class LockstepCan {
   void set_transit_bound_ns(std::int64_t bound_ns) noexcept { transit_bound_ns_ = bound_ns; }
 
  private:
-  class MasterSide final : public hal::can::CanCarrier {
+  /// One end of a bus: the master's (receives in lock-step) or the drives' (never waits).
+  class End final : public hal::can::CanCarrier {
    public:
-    Status send(const hal::can::CanFrame& frame) noexcept override;
-    Status receive(hal::can::CanFrame& frame, std::int64_t timeout_ns) noexcept override;
+    Status send(const hal::can::CanFrame& frame) noexcept override { return owner->send(*this, frame); }
+    Status receive(hal::can::CanFrame& frame, std::int64_t timeout_ns) noexcept override {
+      return owner->receive(*this, frame, timeout_ns);
+    }
     int native_handle() const noexcept override { return inner->native_handle(); }
     LockstepCan* owner = nullptr;
     hal::can::CanCarrier* inner = nullptr;
     std::size_t bus = 0;
+    bool master = false;
   };
-  class DriveSide final : public hal::can::CanCarrier {
-   public:
-    Status send(const hal::can::CanFrame& frame) noexcept override;
-    Status receive(hal::can::CanFrame& frame, std::int64_t timeout_ns) noexcept override;
-    int native_handle() const noexcept override { return inner->native_handle(); }
-    LockstepCan* owner = nullptr;
-    hal::can::CanCarrier* inner = nullptr;
-    std::size_t bus = 0;
-  };
+  Status send(End& end, const hal::can::CanFrame& frame) noexcept;
+  Status receive(End& end, hal::can::CanFrame& frame, std::int64_t timeout_ns) noexcept;
   /// A frame from `inner`, waiting in real time (bounded) while `in_flight` says one is on its way.
   Status take(hal::can::CanCarrier& inner, std::uint64_t& in_flight, hal::can::CanFrame& frame) noexcept;
 
-  MasterSide master_[hal::can::kMaxBuses];
-  DriveSide drive_[hal::can::kMaxBuses];
+  End master_[hal::can::kMaxBuses];
+  End drive_[hal::can::kMaxBuses];
   hal::can::CanCarrier* master_ptr_[hal::can::kMaxBuses] = {};
   hal::can::CanCarrier* drive_ptr_[hal::can::kMaxBuses] = {};
   std::uint64_t to_drives_in_flight_[hal::can::kMaxBuses] = {};
@@ -141,29 +138,26 @@ class LockstepEthercat {
   void set_transit_bound_ns(std::int64_t bound_ns) noexcept { transit_bound_ns_ = bound_ns; }
 
  private:
-  class MasterSide final : public hal::ethercat::EthercatCarrier {
+  /// The master's end (receives in lock-step) or the slaves' (never waits).
+  class End final : public hal::ethercat::EthercatCarrier {
    public:
-    Status send(const std::uint8_t* bytes, std::size_t size) noexcept override;
-    Status receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size, std::int64_t timeout_ns) noexcept override;
+    Status send(const std::uint8_t* bytes, std::size_t size) noexcept override { return owner->send(*this, bytes, size); }
+    Status receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size, std::int64_t timeout_ns) noexcept override {
+      return owner->receive(*this, bytes, capacity, size, timeout_ns);
+    }
     bool with_ethernet() const noexcept override { return inner->with_ethernet(); }
     int native_handle() const noexcept override { return inner->native_handle(); }
     LockstepEthercat* owner = nullptr;
     hal::ethercat::EthercatCarrier* inner = nullptr;
+    bool master = false;
   };
-  class DriveSide final : public hal::ethercat::EthercatCarrier {
-   public:
-    Status send(const std::uint8_t* bytes, std::size_t size) noexcept override;
-    Status receive(std::uint8_t* bytes, std::size_t capacity, std::size_t& size, std::int64_t timeout_ns) noexcept override;
-    bool with_ethernet() const noexcept override { return inner->with_ethernet(); }
-    int native_handle() const noexcept override { return inner->native_handle(); }
-    LockstepEthercat* owner = nullptr;
-    hal::ethercat::EthercatCarrier* inner = nullptr;
-  };
+  Status send(End& end, const std::uint8_t* bytes, std::size_t size) noexcept;
+  Status receive(End& end, std::uint8_t* bytes, std::size_t capacity, std::size_t& size, std::int64_t timeout_ns) noexcept;
   Status take(hal::ethercat::EthercatCarrier& inner, std::uint64_t& in_flight, std::uint8_t* bytes, std::size_t capacity,
               std::size_t& size) noexcept;
 
-  MasterSide master_;
-  DriveSide drive_;
+  End master_;
+  End drive_;
   std::uint64_t to_drives_in_flight_ = 0;
   std::uint64_t to_master_in_flight_ = 0;
   SimulatedClock& clock_;
