@@ -38,7 +38,9 @@ endif()
 
 set(flags "")
 if(SANITIZE)
-  set(flags -DCMAKE_CXX_FLAGS=-fsanitize=${SANITIZE} -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${SANITIZE})
+  # As the project builds: UBSan's vptr check needs the typeinfo of coop's polymorphic classes, and the
+  # core rules build them without RTTI (top-level CMakeLists.txt).
+  set(flags "-DCMAKE_CXX_FLAGS=-fsanitize=${SANITIZE} -fno-sanitize=vptr" -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${SANITIZE})
 endif()
 foreach(consumer consumer consumer-fri)
   set(build ${WORK_DIR}/${consumer})
@@ -79,7 +81,7 @@ if(PKG_CONFIG AND CXX)
   separate_arguments(pc_flags UNIX_COMMAND "${pc_flags}")
   set(sanitize "")
   if(SANITIZE)
-    set(sanitize -fsanitize=${SANITIZE})
+    set(sanitize -fsanitize=${SANITIZE} -fno-sanitize=vptr)
   endif()
   run(${CXX} -std=c++17 -O1 ${sanitize} ${SOURCE_DIR}/consumer/main.cpp ${pc_flags}
       -o ${WORK_DIR}/coop_consumer_pkgconfig)
