@@ -208,6 +208,12 @@ struct Rig {
     return false;
   }
 
+  /// Drive-cycles whose answers were not there in their cycle (CAN: missing inputs + late TPDOs;
+  /// EtherCAT: bad cycles + late frames).
+  [[nodiscard]] std::uint64_t off_time_frames() const {
+    if (can_link) return can_link->stats().missing_inputs + can_link->stats().late_frames;
+    return ecat_link->stats().bad_cycles + ecat_link->stats().late_frames;
+  }
   /// Frames sent but not readable within the real-time transit bound (lockstep.hpp); must stay 0.
   [[nodiscard]] std::uint64_t lost_in_transit() const {
     return can_lockstep ? can_lockstep->stats().lost_in_transit : ecat_lockstep->stats().lost_in_transit;

@@ -118,10 +118,7 @@ void end_to_end(Transport t, std::uint16_t udp_port, const char* name) {
               worst, worst_quantized, kScenarioCycles);
   CHECK(worst <= kToleranceRad);
   // In lock-step every frame arrives in its cycle, so the transport adds nothing to the quantized run.
-  std::uint64_t off_time = 0;
-  if (rig.can_link) off_time = rig.can_link->stats().missing_inputs + rig.can_link->stats().late_frames;
-  if (rig.ecat_link) off_time = rig.ecat_link->stats().bad_cycles + rig.ecat_link->stats().late_frames;
-  CHECK_EQUAL(0u, off_time);
+  CHECK_EQUAL(0u, rig.off_time_frames());
   CHECK_EQUAL(0u, rig.lost_in_transit());
   CHECK(worst_quantized <= kQuantizedToleranceRad);
   check_torque_never_beyond_limits(rig);
@@ -205,8 +202,7 @@ TEST(FieldbusLockstep, AStalledHostChangesNothingAndRunsRepeatBitForBit) {
     CHECK(rig.drives->plant_steps() > 150);
     CHECK_EQUAL(0, std::memcmp(first, stalled, sizeof first));
     CHECK_EQUAL(0u, rig.lost_in_transit());
-    if (rig.can_link) CHECK_EQUAL(0u, rig.can_link->stats().missing_inputs + rig.can_link->stats().late_frames);
-    if (rig.ecat_link) CHECK_EQUAL(0u, rig.ecat_link->stats().bad_cycles + rig.ecat_link->stats().late_frames);
+    CHECK_EQUAL(0u, rig.off_time_frames());
   }
 }
 

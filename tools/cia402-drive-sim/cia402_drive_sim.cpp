@@ -1,5 +1,7 @@
 #include "coop/tools/cia402_drive_sim.hpp"
 
+#include "coop/platform/posix/periodic_clock.hpp"
+
 #include <poll.h>
 #include <time.h>
 
@@ -11,11 +13,7 @@ namespace coop::tools {
 using namespace coop::hal;
 using cia402::DriveState;
 
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+std::int64_t monotonic_ns() noexcept { return posix::monotonic_ns(); }
 
 // ---- SimDrives -------------------------------------------------------------------------------------------
 

@@ -73,8 +73,8 @@ void SimulatedClock::wait_next_cycle() noexcept {
 
 LockstepCan::LockstepCan(can::CanCarrier* const* master_inner, can::CanCarrier* const* drive_inner, std::size_t buses,
                          SimulatedClock& clock) noexcept
-    : buses_(buses < can::kMaxBuses ? buses : can::kMaxBuses), clock_(clock) {
-  for (std::size_t b = 0; b < buses_; ++b) {
+    : clock_(clock) {
+  for (std::size_t b = 0; b < buses && b < can::kMaxBuses; ++b) {
     master_[b].owner = this;
     master_[b].inner = master_inner[b];
     master_[b].bus = b;

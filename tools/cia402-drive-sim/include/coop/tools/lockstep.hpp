@@ -114,7 +114,6 @@ class LockstepCan {
   hal::can::CanCarrier* drive_ptr_[hal::can::kMaxBuses] = {};
   std::uint64_t to_drives_in_flight_[hal::can::kMaxBuses] = {};
   std::uint64_t to_master_in_flight_[hal::can::kMaxBuses] = {};
-  std::size_t buses_;
   SimulatedClock& clock_;
   CanDriveSim* drives_ = nullptr;
   std::int64_t transit_bound_ns_ = kDefaultTransitBound_ns;
