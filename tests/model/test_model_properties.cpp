@@ -66,6 +66,23 @@ TEST(ModelParameters, Lwr4TableIsFinalizedAndComplete) {
   COOP_CHECK_NEAR_MAT(Mat3::Identity(), tcp.R, 1e-15);
 }
 
+TEST(ModelParameters, EveryLimitVectorComesFromTheOneTable) {
+  const ArmModel m = lwr4::make_arm_model();
+  const Vec7 q_max = lwr4::position_limits();
+  const Vec7 qd_max = lwr4::velocity_limits();
+  const Vec14 tau_max = lwr4::bimanual_torque_limits();
+  for (std::size_t j = 0; j < 7; ++j) {
+    const Eigen::Index i = Eigen::Index(j);
+    DOUBLES_EQUAL(m.limits[j].q_max, q_max(i), 0);
+    DOUBLES_EQUAL(-m.limits[j].q_min, q_max(i), 0);
+    DOUBLES_EQUAL(m.limits[j].qd_max, qd_max(i), 0);
+    DOUBLES_EQUAL(m.limits[j].tau_max, tau_max(i), 0);
+    DOUBLES_EQUAL(m.limits[j].tau_max, tau_max(i + 7), 0);
+  }
+  DOUBLES_EQUAL(120.0 * M_PI / 180.0, q_max(1), 1e-15);
+  DOUBLES_EQUAL(204.0 * M_PI / 180.0, qd_max(4), 1e-15);
+}
+
 TEST(ModelParameters, BadParametersAreRejectedAndPayloadKept) {
   ArmModel m = lwr4::make_arm_model();
   RigidBodyInertia bad;

@@ -62,7 +62,7 @@ struct KrcEmulatorConfig {
   double monitor_stiffness_Nmprad = 2000;  ///< MONITOR: the KRC holds the arm (position control)
   double monitor_damping = 0.7;
   Vec14 tau_max = lwr4::bimanual_torque_limits();
-  Vec7 q_max = (Vec7() << 2.9671, 2.0944, 2.9671, 2.0944, 2.9671, 2.0944, 2.9671).finished();
+  Vec7 q_max = lwr4::position_limits();
   /// A commanded joint position further than this from the measured one counts as a jump [rad].
   double max_position_offset_rad = 0.01;
   KrcQualityLimits quality;

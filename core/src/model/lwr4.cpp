@@ -69,6 +69,18 @@ Vec14 bimanual_torque_limits() noexcept {
   return tau_max;
 }
 
+Vec7 position_limits() noexcept {
+  Vec7 q_max;
+  for (Eigen::Index i = 0; i < 7; ++i) q_max(i) = joint_limits(std::size_t(i)).q_max;
+  return q_max;
+}
+
+Vec7 velocity_limits() noexcept {
+  Vec7 qd_max;
+  for (Eigen::Index i = 0; i < 7; ++i) qd_max(i) = joint_limits(std::size_t(i)).qd_max;
+  return qd_max;
+}
+
 ArmModel make_arm_model() noexcept {
   ArmModel model;
   for (std::size_t i = 0; i < 7; ++i) {

@@ -25,6 +25,11 @@ struct JointFriction {
 /// The torque limits of both arms [Nm], arm 1 then arm 2 (the defaults of the law, the simulation port, the
 /// FRI port and the emulated KRC).
 [[nodiscard]] Vec14 bimanual_torque_limits() noexcept;
+/// The symmetric position limits of one arm's joints [rad]: q_min,j = -q_max,j (the FRI port and the
+/// emulated KRC clip commanded positions to them).
+[[nodiscard]] Vec7 position_limits() noexcept;
+/// The velocity limits of one arm's joints [rad/s].
+[[nodiscard]] Vec7 velocity_limits() noexcept;
 
 /// One LWR-4 arm: DH, inertias, limits; base at the identity of tau_b, TCP = flange, no payload.
 /// Finalized (finalize_arm_model has succeeded).

@@ -74,8 +74,8 @@ struct FriPortConfig {
   /// Symmetric limits of the controller's full torque [Nm]: write() clips to them (kSaturated); addJntTrq
   /// is clipped to them too.
   Vec14 tau_max = lwr4::bimanual_torque_limits();
-  /// Joint position limits of the commanded positions [rad] (LWR-4: 170, 120, 170, 120, 170, 120, 170 deg).
-  Vec7 q_max = (Vec7() << 2.9671, 2.0944, 2.9671, 2.0944, 2.9671, 2.0944, 2.9671).finished();
+  /// Joint position limits of the commanded positions [rad] (the LWR-4 table: 170, 120, 170, 120, 170, 120, 170 deg).
+  Vec7 q_max = lwr4::position_limits();
   /// Faster than this between two measurements is implausible (a corrupted datagram) [rad/s].
   double qd_plausible_max = 4.0;
   double hold_stiffness_Nmprad = 1000.0;  ///< kSafe: joint stiffness holding the latched positions
