@@ -27,6 +27,8 @@ const char* to_string(Status status) noexcept {
     case Status::kBadId: return "wrong datagram id";
     case Status::kBadLength: return "length field mismatch";
     case Status::kOutOfRange: return "field out of range";
+    case Status::kArmStopped: return "an arm stopped";
+    case Status::kArmNotCommanding: return "an arm does not apply the torque";
     case Status::kCount: break;
   }
   return "unknown status";

@@ -213,7 +213,7 @@ TEST(Controller, OrientationVarianceAdaptsTheRotationalStiffnessWhenEnabled) {
     const double k0 = r->controller.params().gains.K_aq.maxCoeff();
     if (track) {
       CHECK(max_kaq > 1.3 * k0);  // (1 - zeta) Sigma_o: the factor rises above 1 where moving
-      CHECK(max_kaq <= r->controller.params().orientation_max_factor * k0 + 1e-9);
+      CHECK(max_kaq <= r->controller.params().orientation_stiffness.max_factor * k0 + 1e-9);
     } else {
       DOUBLES_EQUAL(k0, max_kaq, 1e-12);  // off by default: the configured gain
     }

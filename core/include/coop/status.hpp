@@ -29,6 +29,8 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kBadId,                ///< a datagram of another kind (id field)
   kBadLength,            ///< a length field disagrees with the data's size
   kOutOfRange,           ///< an enumerated or bounded field holds a value outside its range
+  kArmStopped,           ///< the robot port reports an arm stopped (fault, brakes, lost link)
+  kArmNotCommanding,     ///< an arm is measured but does not apply the commanded torque
   kCount                 ///< number of codes (not a status)
 };
 

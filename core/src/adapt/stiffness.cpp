@@ -67,4 +67,20 @@ Status update_stiffness(StiffnessState& s, const StiffnessParams& p, const Vec3&
   return Status::kOk;
 }
 
+Status validate(const OrientationStiffnessParams& p) noexcept {
+  const bool good = positive_finite(p.s0) && positive_finite(p.eps) && positive_finite(p.max_factor) &&
+                    positive_finite(p.factor_rate);
+  return good ? Status::kOk : Status::kInvalidArgument;
+}
+
+void update_orientation_factor(Vec3& factor, const OrientationStiffnessParams& p, const Mat3& Sigma_o, Scalar rho,
+                               Scalar dt) noexcept {
+  const Scalar max_step = p.factor_rate * dt;
+  for (int i = 0; i < 3; ++i) {
+    Scalar target = rho * (p.s0 + p.eps) / (std::fmax(Sigma_o(i, i), Scalar(0)) + p.eps);
+    target = std::fmin(target, p.max_factor);
+    factor[i] += std::fmax(-max_step, std::fmin(max_step, target - factor[i]));
+  }
+}
+
 }  // namespace coop

@@ -18,6 +18,7 @@
 #include "coop/adapt/covariance.hpp"
 #include "coop/adapt/phase_samples.hpp"
 #include "coop/config.hpp"
+#include "coop/dmp/demonstration.hpp"
 #include "coop/math/types.hpp"
 #include "coop/status.hpp"
 
@@ -29,6 +30,18 @@ struct GridTrajectory {
   std::array<Vec3, kBins> p;
   std::array<Quat, kBins> q;
   std::array<Scalar, kBins> nu;
+};
+
+/// A GridTrajectory read as phase samples (the SS-DMP encoder's input for the re-encoding, line 13).
+class GridPhaseSource final : public PhaseSource {
+ public:
+  const GridTrajectory* grid = nullptr;
+  [[nodiscard]] std::size_t size() const noexcept override { return GridTrajectory::kBins; }
+  void sample(std::size_t k, PhaseSample& out) const noexcept override {
+    out.p = grid->p[k];
+    out.q = grid->q[k];
+    out.nu = grid->nu[k];
+  }
 };
 
 using CovarianceFit = FixedGridFit<config::kCovarianceKernels, config::kPhaseBins, 6>;

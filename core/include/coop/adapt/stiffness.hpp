@@ -67,4 +67,23 @@ void reset(StiffnessState& state, const StiffnessParams& params) noexcept;
 [[nodiscard]] Status update_stiffness(StiffnessState& state, const StiffnessParams& params, const Vec3& v,
                                       const Vec3& a, const Mat3& Sigma_ap, Scalar dt) noexcept;
 
+/// Beyond the paper (docs/adaptation.md "Orientation variance"): the rotational analogue of (34)-(36),
+/// diagonal in tau_b. The rotational stiffness is the configured K_aq times a factor per axis,
+///   f_i -> clamp(rho (s0_o + eps_o) / (Sigma_o,ii + eps_o), 0, max_factor),   |df_i/dt| <= factor_rate,
+/// so the initial Sigma_o = s0_o I keeps the configured gains and a consistent orientation stiffens them.
+struct OrientationStiffnessParams {
+  Scalar s0 = 1e-2;          ///< [rad^2]: initial Sigma_o = s0_o I (a spread of ~6 deg)
+  Scalar eps = 5e-4;         ///< [rad^2]: caps the factor at (s0_o + eps_o) / eps_o = 21
+  Scalar max_factor = 10.0;  ///< largest multiple of the configured K_aq
+  Scalar factor_rate = 5.0;  ///< [1/s]: rate limit of the factor
+};
+
+/// All four positive and finite, else kInvalidArgument.
+[[nodiscard]] Status validate(const OrientationStiffnessParams& params) noexcept;
+
+/// One tick of the orientation factor: moves `factor` toward its target from Sigma_o(x) and rho, by at most
+/// factor_rate dt per axis.
+void update_orientation_factor(Vec3& factor, const OrientationStiffnessParams& params, const Mat3& Sigma_o,
+                               Scalar rho, Scalar dt) noexcept;
+
 }  // namespace coop

@@ -1,0 +1,126 @@
+// The controller split as Pinocchio splits Model and Data: ControllerModel is what init() builds and the
+// tick only reads (the arm models, the parameters, the RBF tables of the covariance and its fit);
+// ControllerData is everything a tick or a command changes, grouped by the state that owns it. The step
+// of each state is a plain function of (const ControllerModel&, ControllerData&) in core/src/controller/.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "coop/adapt/covariance.hpp"
+#include "coop/adapt/phase_samples.hpp"
+#include "coop/adapt/repetition_update.hpp"
+#include "coop/adapt/skill_store.hpp"
+#include "coop/adapt/speed.hpp"
+#include "coop/adapt/stiffness.hpp"
+#include "coop/config.hpp"
+#include "coop/control/impedance.hpp"
+#include "coop/controller/controller_params.hpp"
+#include "coop/dmp/cartesian_dmp.hpp"
+#include "coop/dmp/demonstration.hpp"
+#include "coop/dmp/encoder.hpp"
+#include "coop/model/bimanual_model.hpp"
+#include "coop/rbf/rbf.hpp"
+#include "coop/status.hpp"
+#include "coop/task_space/bimanual_task_space.hpp"
+
+namespace coop {
+
+enum class ControllerState : std::uint8_t {
+  kIdle = 0,
+  kDemonstrating,
+  kEncoding,
+  kReady,
+  kCooperating,
+  kAdapting,
+  kReturning,
+  kFaulted,
+};
+
+[[nodiscard]] const char* to_string(ControllerState state) noexcept;
+
+/// Constant after Controller::init.
+struct ControllerModel {
+  BimanualModel model{};
+  /// The parameters as given, with the law's torque limits taken from the model (params_with_model_limits).
+  ControllerParams params{};
+  RbfBasis<config::kCovarianceKernels> cov_basis = RbfBasis<config::kCovarianceKernels>::make(config::kAlphaX);
+  PhaseTable cov_table{};   ///< the covariance kernels on the fixed phase grid
+  CovarianceFit cov_fit{};  ///< the factorised normal equations of the covariance fit on that grid
+};
+
+/// The measured state of the last tick that had a valid measurement.
+struct MeasuredState {
+  std::array<ArmKinDyn, config::kArms> arms{};
+  TaskCoordinates task{};  ///< measured absolute and relative pose (11)-(17)
+  bool valid = false;      ///< a measurement has been taken since init
+  bool arms_commanding = false;  ///< both arms applied the torque in the last tick (stale counts as applied)
+  bool arm_stopped = false;      ///< an arm reported stopped in the last tick
+};
+
+/// The active skill's DMPs as they run in a repetition (a copy: the skill stays untouched).
+struct RunningSkill {
+  CartesianDmp absolute{}, relative{};
+  DmpState absolute_state{}, relative_state{};
+  DmpOutput absolute_out{}, relative_out{};
+};
+
+struct DemonstrationData {
+  DemoBuffer absolute{}, relative{};
+  std::uint32_t tick = 0;
+  Scalar time_s = 0;
+};
+
+/// The adaptation of one repetition: stiffness (33)-(37), speed (38), the phase samples of line 11.
+struct CooperationData {
+  StiffnessState stiffness{};
+  SpeedState speed{};
+  PhaseSampler sampler{};
+  Vec3 p_al_prev = Vec3::Zero();           ///< the last commanded absolute position (for (38))
+  Vec3 t_prev = Vec3::UnitZ();             ///< the last path tangent (for (38))
+  Vec3 orientation_factor = Vec3::Ones();  ///< update_orientation_factor (track_orientation_variance)
+};
+
+/// Encoding after the demonstration, and the updates of lines 12-13 after a repetition, in slices.
+struct LearningData {
+  enum class EncodeStage : std::uint8_t { kAbsolute, kRelative, kDone };
+  enum class AdaptStage : std::uint8_t { kUpdate, kEncode, kSettle, kDone };
+  Skill candidate{};  ///< the skill being built; swapped in only when complete and valid
+  DmpEncoder encoder{};
+  EncodeStage encode_stage = EncodeStage::kAbsolute;
+  RepetitionUpdate update{};
+  GridPhaseSource grid_source{};
+  AdaptStage adapt_stage = AdaptStage::kDone;
+  bool adapt_failed = false;  ///< the update failed: the previous skill stays
+};
+
+/// The minimum-jerk move back to the skill's start.
+struct ReturnData {
+  BimanualReference from{}, to{};
+  Scalar time_s = 0;
+};
+
+struct ControllerData {
+  ControllerState state = ControllerState::kIdle;
+  Status last_error = Status::kOk;
+  bool initialised = false;
+
+  BimanualData model_data{};
+  ControlData control{};
+  MeasuredState measured{};
+
+  Skill skill{};  ///< the active skill
+  bool has_skill = false;
+  RunningSkill running{};
+
+  DemonstrationData demonstration{};
+  CooperationData cooperation{};
+  LearningData learning{};
+  ReturnData ret{};
+
+  BimanualReference reference{};  ///< what the law tracks this tick
+  ImpedanceGains gains{};         ///< with which gains
+};
+
+}  // namespace coop

@@ -1,0 +1,40 @@
+// The controller's parameters: the law, the adaptation (33)-(38), the SS-DMPs and the learning factor of
+// Algorithm 1, and what the paper leaves to the implementation (demonstration damping, return, settling).
+#pragma once
+
+#include "coop/adapt/speed.hpp"
+#include "coop/adapt/stiffness.hpp"
+#include "coop/control/impedance.hpp"
+#include "coop/control/joint_limits.hpp"
+#include "coop/dmp/cartesian_dmp.hpp"
+#include "coop/status.hpp"
+
+namespace coop {
+
+struct ControllerParams {
+  ImpedanceGains gains;            ///< initial gains; K_ap, D_ap are set by the adaptation every tick
+  ControlParams control;           ///< law, damping floor, saturation, rate limit
+  /// Beyond the paper (on by default): the null space pushes the joints out of a 20 deg zone before their
+  /// limits with 100 Nm/rad (joint_limits.hpp; docs/control.md "Joint limits"); gain 0 turns it off.
+  JointLimitAvoidance joint_limits{Scalar(0.35), Scalar(100)};
+  StiffnessParams stiffness;       ///< (33)-(37)
+  SpeedParams speed;               ///< (38)
+  DmpGains dmp;                    ///< alpha_z, beta_z, alpha_x
+  Scalar zeta = 0.4;               ///< learning factor of (30)-(32), paper: 0.4
+  /// Beyond the paper (off by default): track the orientation variance Sigma_o (3x3, tangent space, tau_b)
+  /// across repetitions like (31) and adapt the rotational stiffness the same way as (34)-(36)
+  /// (update_orientation_factor, coop/adapt/stiffness.hpp).
+  bool track_orientation_variance = false;
+  OrientationStiffnessParams orientation_stiffness;
+  bool adapt_speed = true;         ///< (38) on
+  /// During the demonstration the absolute task is free (zero stiffness, this damping [1/s or Ns/m]) while
+  /// the relative task keeps the grip at its K_rp, K_rq.
+  Scalar demo_absolute_damping = 5.0;
+  Scalar return_duration_s = 3.0;  ///< duration of the minimum-jerk move back to the skill's start
+  Scalar settle_speed = 0.005;     ///< [m/s]: Adapting ends only when the finishing DMP moves slower
+};
+
+/// kInvalidArgument when any part is out of its documented range.
+[[nodiscard]] Status validate(const ControllerParams& params) noexcept;
+
+}  // namespace coop

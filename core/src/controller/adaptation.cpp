@@ -1,0 +1,94 @@
+// Adapting: the repetition is complete; the finishing DMP keeps moving at the repetition's last nu while the
+// updates (30)-(32) and the re-encoding of the absolute DMP run in slices (Algorithm 1, lines 12-13). The new
+// skill is swapped in when the motion has settled (line 14), so the next repetition starts on it whole.
+#include <initializer_list>
+
+#include "steps.hpp"
+
+namespace coop::controller_step {
+namespace {
+
+/// One slice of the update and re-encoding: kBusy while work remains, kOk when the candidate is complete.
+Status adapt_slice(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
+  using Stage = LearningData::AdaptStage;
+  LearningData& l = d.learning;
+  const std::size_t budget = config::kEncodeSamplesPerSlice;
+  switch (l.adapt_stage) {
+    case Stage::kUpdate: {
+      bool done = false;
+      const std::size_t before = l.update.progress();
+      const Status s = l.update.step(m.cov_table, budget, done);
+      work += l.update.progress() - before;
+      if (!ok(s)) return s;
+      if (!done) return Status::kBusy;
+      const Status f = l.update.finish(m.cov_fit, l.candidate.position_covariance, l.candidate.orientation_covariance);
+      if (!ok(f)) return f;
+      l.grid_source.grid = &l.update.trajectory();
+      l.encoder.cancel();
+      const Status b = l.encoder.begin(l.grid_source, d.running.absolute.tau, m.params.dmp);
+      if (!ok(b)) return b;
+      l.adapt_stage = Stage::kEncode;
+      return Status::kBusy;
+    }
+    case Stage::kEncode: {
+      const std::size_t before = l.encoder.samples_done();
+      const Status s = l.encoder.step(budget);
+      work += l.encoder.samples_done() - before;
+      if (s == Status::kBusy || (ok(s) && !l.encoder.done())) return Status::kBusy;
+      if (!ok(s)) return s;
+      const Status i = l.encoder.install(l.candidate.absolute);
+      if (!ok(i)) return i;
+      l.encoder.cancel();
+      l.candidate.repetitions += 1;
+      l.adapt_stage = Stage::kSettle;
+      return Status::kBusy;
+    }
+    case Stage::kSettle:
+    case Stage::kDone:
+      return Status::kOk;
+  }
+  return Status::kOk;
+}
+
+/// Line 14: the motion has settled; swap the skill, keep the gains the motion ended with (no step).
+void finish_repetition(const ControllerModel& m, ControllerData& d) noexcept {
+  LearningData& l = d.learning;
+  if (!l.adapt_failed) d.skill = l.candidate;  // l = l + 1, swapped at the boundary
+  l.adapt_stage = LearningData::AdaptStage::kDone;
+  for (TaskReference* r : {&d.reference.absolute, &d.reference.relative}) {
+    r->v.setZero();
+    r->a.setZero();
+    r->w.setZero();
+    r->w_dot.setZero();
+  }
+  const Vec3 K_aq = d.gains.K_aq, D_aq = d.gains.D_aq;
+  initial_gains(m, d.gains);
+  d.gains.K_ap = d.cooperation.stiffness.K_ap;
+  d.gains.D_ap = d.cooperation.stiffness.D_ap;
+  d.gains.K_aq = K_aq;
+  d.gains.D_aq = D_aq;
+  d.state = ControllerState::kReady;
+}
+
+}  // namespace
+
+bool step_adaptation(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
+  if (!step_motion(m, d, d.cooperation.speed.nu)) return false;  // the repetition's last nu, held
+  LearningData& l = d.learning;
+  if (!l.adapt_failed) {
+    const Status a = adapt_slice(m, d, work);
+    if (a != Status::kBusy && !ok(a)) {
+      l.adapt_failed = true;  // the previous skill stays active
+      d.last_error = a;
+      l.encoder.cancel();
+      l.adapt_stage = LearningData::AdaptStage::kSettle;
+    }
+  }
+  if (l.adapt_stage == LearningData::AdaptStage::kSettle &&
+      d.running.absolute_out.v.norm() < m.params.settle_speed) {
+    finish_repetition(m, d);
+  }
+  return true;
+}
+
+}  // namespace coop::controller_step

@@ -1,0 +1,58 @@
+// Encoding: the demonstration becomes the first skill, two SS-DMPs fitted in slices of
+// config::kEncodeSamplesPerSlice samples (Algorithm 1, line 2). The arms hold meanwhile.
+#include "steps.hpp"
+
+namespace coop::controller_step {
+namespace {
+
+/// One slice: kBusy while work remains, kOk when both DMPs are in the candidate.
+Status encode_slice(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
+  using Stage = LearningData::EncodeStage;
+  LearningData& l = d.learning;
+  const std::size_t budget = config::kEncodeSamplesPerSlice;
+  const DemoBuffer& demo = (l.encode_stage == Stage::kAbsolute) ? d.demonstration.absolute : d.demonstration.relative;
+  if (l.encoder.stage() == DmpEncoder::Stage::kIdle) {
+    const Status b = l.encoder.begin(demo, m.params.dmp);
+    if (!ok(b)) return b;
+  }
+  const std::size_t before = l.encoder.samples_done();
+  const Status s = l.encoder.step(budget);
+  work += l.encoder.samples_done() - before;
+  if (s == Status::kBusy) return Status::kBusy;
+  if (!ok(s)) return s;
+  if (!l.encoder.done()) return Status::kBusy;
+  if (l.encode_stage == Stage::kAbsolute) {
+    const Status i = l.encoder.install(l.candidate.absolute);
+    if (!ok(i)) return i;
+    l.encoder.cancel();
+    l.encode_stage = Stage::kRelative;
+    return Status::kBusy;
+  }
+  const Status i = l.encoder.install(l.candidate.relative);
+  if (!ok(i)) return i;
+  l.encoder.cancel();
+  l.candidate.position_covariance.set_constant(m.params.stiffness.s0);  // Algorithm 1, line 2
+  l.candidate.orientation_covariance.set_constant(m.params.orientation_stiffness.s0);
+  l.candidate.repetitions = 0;
+  l.encode_stage = Stage::kDone;
+  return Status::kOk;
+}
+
+}  // namespace
+
+bool step_encoding(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
+  const Status e = encode_slice(m, d, work);
+  if (ok(e)) {
+    d.skill = d.learning.candidate;  // both DMPs fitted and valid: the next skill
+    d.has_skill = true;
+    hold_here(m, d);
+    d.state = ControllerState::kReady;
+  } else if (e != Status::kBusy) {
+    d.last_error = e;  // the previous skill (if any) stays
+    d.learning.encoder.cancel();
+    d.state = d.has_skill ? ControllerState::kReady : ControllerState::kIdle;
+  }
+  return true;
+}
+
+}  // namespace coop::controller_step

@@ -1,0 +1,50 @@
+#include "steps.hpp"
+
+namespace coop::controller_step {
+
+void initial_gains(const ControllerModel& m, ImpedanceGains& g) noexcept {
+  const ControllerParams& p = m.params;
+  g = p.gains;
+  const Scalar k0 = p.stiffness.k_ao / (p.stiffness.s0 + p.stiffness.eps);
+  path_gains(Mat3::Identity(), k0, k0, p.stiffness.k_az, g.K_ap, g.D_ap);
+}
+
+void hold_here(const ControllerModel& m, ControllerData& d) noexcept {
+  const TaskCoordinates& x = d.measured.task;
+  d.reference = BimanualReference{};
+  d.reference.absolute.p = x.p_a;
+  d.reference.absolute.q = x.q_a;
+  d.reference.relative.p = x.p_r;
+  d.reference.relative.q = x.q_r;
+  initial_gains(m, d.gains);
+}
+
+void fault(ControllerData& d, Status why) noexcept {
+  d.last_error = why;
+  d.learning.encoder.cancel();
+  d.state = ControllerState::kFaulted;
+}
+
+void stop_and_hold(const ControllerModel& m, ControllerData& d) noexcept {
+  d.learning.encoder.cancel();
+  hold_here(m, d);
+  d.state = d.has_skill ? ControllerState::kReady : ControllerState::kIdle;
+}
+
+Status step_dmps(const ControllerModel& m, ControllerData& d, Scalar nu) noexcept {
+  RunningSkill& r = d.running;
+  const Scalar dt = m.params.control.dt;
+  Status s = dmp_step(r.absolute, r.absolute_state, dt, SpeedCommand::override_nu(nu), r.absolute_out);
+  if (!ok(s)) return s;
+  // The relative DMP runs on the same phase: same tau, alpha_x and nu (it is replayed, not adapted).
+  return dmp_step(r.relative, r.relative_state, dt, SpeedCommand::override_nu(nu), r.relative_out);
+}
+
+void reference_from_dmps(ControllerData& d) noexcept {
+  const DmpOutput& a = d.running.absolute_out;
+  const DmpOutput& r = d.running.relative_out;
+  d.reference.absolute = TaskReference{a.p, a.v, a.a, a.q, a.omega, a.omega_dot};
+  d.reference.relative = TaskReference{r.p, r.v, r.a, r.q, r.omega, r.omega_dot};
+}
+
+}  // namespace coop::controller_step
