@@ -9,7 +9,7 @@
 #  coop::hal_mujoco  the MuJoCo plant (host only; Debian libmujoco-dev)
 include(CoopCoreRules)
 
-add_library(coop_hal STATIC src/robot_port.cpp)
+add_library(coop_hal STATIC src/robot_port.cpp src/control_cycle.cpp)
 add_library(coop::hal ALIAS coop_hal)
 target_include_directories(coop_hal PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -1,1 +1,2 @@
 coop_add_test(coop_test_controller SOURCES test_controller.cpp test_skill_store.cpp TIMEOUT 1800)
+coop_add_test(coop_test_controller_links SOURCES test_arm_links.cpp TIMEOUT 900)

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "coop/controller/controller.hpp"
+#include "coop/hal/control_cycle.hpp"
 #include "coop/hal/fri/fri_robot_port.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
@@ -85,18 +86,13 @@ template <class Port>
 ScenarioResult run_scenario(Port& port, Controller& c, Guide& guide, void (*pre_write)(void*) = nullptr,
                             void* user = nullptr) {
   ScenarioResult r;
-  hal::RobotState s;
-  hal::RobotCommand cmd;
-  ControllerInput in;
-  ControllerOutput out;
+  hal::ControlCycle cycle;
+  const hal::RobotState& s = cycle.state();
   auto tick = [&]() {
-    (void)port.read(s);
-    in.q << s.arm[0].q, s.arm[1].q;
-    in.qd << s.arm[0].qd, s.arm[1].qd;
-    (void)c.tick(in, out);
-    cmd.tau = out.tau;
+    (void)cycle.read(port);
+    (void)cycle.control(c);
     if (pre_write) pre_write(user);
-    (void)port.write(cmd);
+    (void)cycle.write(port);
     ++r.ticks;
     return s.commanding();
   };
@@ -121,12 +117,12 @@ ScenarioResult run_scenario(Port& port, Controller& c, Guide& guide, void (*pre_
   if (!ok(c.start_repetition())) return r;
   for (int i = 0; i < 20000 && c.state() != ControllerState::kReady && c.state() != ControllerState::kFaulted; ++i) {
     tick();
-    r.max_rel_error = std::max(r.max_rel_error, out.task.e_rp.norm());
+    r.max_rel_error = std::max(r.max_rel_error, cycle.output().task.e_rp.norm());
   }
   r.completed = c.state() == ControllerState::kReady;
   for (int i = 0; i < 200; ++i) tick();
   r.final_state = c.state();
-  r.final_p_a = out.task.p_a;
+  r.final_p_a = cycle.output().task.p_a;
   r.goal = c.skill().absolute.g_p;
   r.final_goal_error = (r.final_p_a - r.goal).norm();
   return r;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "coop/controller/controller.hpp"
+#include "coop/hal/control_cycle.hpp"
 #include "coop/hal/sim/coworker.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
@@ -234,9 +235,7 @@ struct Rig {
   hal::RobotPort* port = nullptr;
   hal::PeriodicPacer clock;
   std::unique_ptr<Controller> ctrl;
-  ControllerOutput out;
-  hal::RobotState rs;
-  hal::RobotCommand cmd;
+  hal::ControlCycle cycle;  // the port's state, the controller's input and output of the current cycle
   CoWorkerOutput cw_out;
   double t = 0;  // simulated time [s]
   bool commanding = false;  // the port has applied the controller's torque since the start-up
@@ -261,12 +260,12 @@ Vec3 skill_goal_hole(const Rig& r, const Skill& skill) {
 
 /// One control period: the person's force (from `cw` when given), the controller, the plant.
 bool tick(Rig& r, CoWorker* cw, const Vec3* carry_force = nullptr) {
-  if (!ok(r.port->read(r.rs))) {
+  if (!ok(r.cycle.read(*r.port))) {
     const std::string why = r.transport->fault();
     r.error = "robot port read failed" + (why.empty() ? std::string() : ": " + why);
     return false;
   }
-  if (r.commanding && !r.rs.commanding()) {  // the transport stopped applying the controller's torque
+  if (r.commanding && !r.cycle.state().commanding()) {  // the transport stopped applying the controller's torque
     const std::string why = r.transport->fault();
     r.error = "the robot port stopped commanding" + (why.empty() ? std::string() : ": " + why);
     return false;
@@ -286,16 +285,12 @@ bool tick(Rig& r, CoWorker* cw, const Vec3* carry_force = nullptr) {
     if (carry_force != nullptr) force.force_b = *carry_force;  // at the plate centre
   }
   (void)r.plant->set_plate_force(force);
-  ControllerInput in;
-  in.q << r.rs.arm[0].q, r.rs.arm[1].q;
-  in.qd << r.rs.arm[0].qd, r.rs.arm[1].qd;
-  (void)r.ctrl->tick(in, r.out);
-  if (r.out.state == ControllerState::kFaulted) {
+  (void)r.cycle.control(*r.ctrl);
+  if (r.cycle.output().state == ControllerState::kFaulted) {
     r.error = std::string("controller faulted: ") + to_string(r.ctrl->last_error());
     return false;
   }
-  r.cmd.tau = r.out.tau;
-  const Status w = r.port->write(r.cmd);
+  const Status w = r.cycle.write(*r.port);
   // kNotReady: the transport's start-up (FRI monitor mode, CiA 402 bring-up) does not apply torque yet
   if (!(ok(w) || w == Status::kSaturated || (w == Status::kNotReady && !r.commanding))) {
     r.error = std::string("robot port write: ") + to_string(w);
@@ -318,7 +313,7 @@ class Recorder {
   bool good() const { return !file_.is_open() || file_.good(); }
 
   void record(bool human_active) {
-    const ControllerOutput& o = rig_.out;
+    const ControllerOutput& o = rig_.cycle.output();
     const double e_rp = o.task.e_rp.norm();
     const double e_rq_deg = o.task.e_rq.norm() * 180.0 / kPi;
     max_e_rp_ = std::max(max_e_rp_, e_rp);
@@ -467,8 +462,8 @@ bool return_to_start(Rig& r, const Scenario& sc, Recorder& rec) {
   const Vec3 p0 = r.ctrl->skill().absolute.p0;
   auto carry = [&]() {
     const auto& ps = r.plant->state();
-    Vec3 F = sc.coworker_stiffness_Npm * (r.out.reference.absolute.p - ps.plate_b.p) +
-             sc.coworker_damping_Nspm * (r.out.reference.absolute.v - ps.plate_v_b);
+    Vec3 F = sc.coworker_stiffness_Npm * (r.cycle.output().reference.absolute.p - ps.plate_b.p) +
+             sc.coworker_damping_Nspm * (r.cycle.output().reference.absolute.v - ps.plate_v_b);
     if (F.norm() > sc.coworker_max_force_N) F *= sc.coworker_max_force_N / F.norm();
     return F;
   };
@@ -511,7 +506,7 @@ bool cooperative_repetition(Rig& r, const Scenario& sc, CoWorker& cw, std::uint3
   while (r.ctrl->state() != ControllerState::kReady) {
     if (!tick(r, &cw)) return false;
     rec.record(true);
-    if (t_coop_end < 0 && r.out.state != ControllerState::kCooperating) t_coop_end = r.t;
+    if (t_coop_end < 0 && r.cycle.output().state != ControllerState::kCooperating) t_coop_end = r.t;
     if (r.t - t0 > sc.max_repetition_s) {
       r.error = "repetition did not finish within max_repetition_s";
       return false;
@@ -649,10 +644,10 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
   // Start-up: the transport's own (FRI: monitor, quality, command; CiA 402: enable the drives in order),
   // then idle with gravity compensation; the plant is held until the port commands.
   int startup_ticks = 0;
-  for (; startup_ticks < 10000 && !r.rs.commanding(); ++startup_ticks) {
+  for (; startup_ticks < 10000 && !r.cycle.state().commanding(); ++startup_ticks) {
     if (!tick(r, nullptr)) return fail("");
   }
-  if (!r.rs.commanding()) return fail("transport " + sc.transport + " did not reach commanding within 10 s: " + r.transport->fault());
+  if (!r.cycle.state().commanding()) return fail("transport " + sc.transport + " did not reach commanding within 10 s: " + r.transport->fault());
   r.commanding = true;
   if (sc.transport != "sim") say("transport " + sc.transport + ": commanding after " + std::to_string(startup_ticks) + " cycles");
   for (int i = 0; i < 200; ++i) {  // idle: gravity compensation, first measurements

@@ -153,43 +153,40 @@ bool Scenario::init(void (*probe)(const char*)) noexcept {
 }
 
 void Scenario::sense() noexcept {
-  if (!ok(port_->read(state_))) fail("robot port read");
+  if (!ok(cycle_.read(*port_))) fail("robot port read");
   PlateForce force;
   if (coworker_active_) {
     const PlantState& ps = plant_.state();
     if (!ok(coworker_.step(kDt, ps.plate_b, ps.plate_v_b, ps.plate_omega_b, cw_out_))) fail("co-worker step");
-    force.force_b = cw_out_.force_b;
-    force.point_plate = cw_out_.point_plate;
+    force.force_b = cw_cycle_.output().force_b;
+    force.point_plate = cw_cycle_.output().point_plate;
   } else {
     cw_out_ = CoWorkerOutput{};
   }
   (void)plant_.set_plate_force(force);
-  in_.q << state_.arm[0].q, state_.arm[1].q;
-  in_.qd << state_.arm[0].qd, state_.arm[1].qd;
 }
 
-void Scenario::control() noexcept { (void)controller_.tick(in_, out_); }
+void Scenario::control() noexcept { (void)cycle_.control(controller_); }
 
 void Scenario::trace() noexcept {
   Text<1024> line;
-  line << "trace " << static_cast<unsigned long>(tick_) << ' ' << coop::to_string(out_.state) << " x ";
-  line.scientific(out_.x, kDigits);
+  line << "trace " << static_cast<unsigned long>(tick_) << ' ' << coop::to_string(cycle_.output().state) << " x ";
+  line.scientific(cycle_.output().x, kDigits);
   line << " nu ";
-  line.scientific(out_.nu, kDigits);
+  line.scientific(cycle_.output().nu, kDigits);
   line << " tau";
-  put_values(line, out_.tau);
+  put_values(line, cycle_.output().tau);
   line << '\n';
   line.flush();
 }
 
 bool Scenario::actuate() noexcept {
   if (phase_ == Phase::kFailed || phase_ == Phase::kDone) return false;
-  if (out_.state == ControllerState::kFaulted) {
+  if (cycle_.output().state == ControllerState::kFaulted) {
     fail("controller faulted");
     return false;
   }
-  command_.tau = out_.tau;
-  const Status w = port_->write(command_);
+  const Status w = cycle_.write(*port_);
   if (!(ok(w) || w == Status::kSaturated)) {
     fail("robot port write");
     return false;
@@ -216,7 +213,7 @@ bool Scenario::actuate() noexcept {
       }
       break;
     case Phase::kDemonstrating: {
-      const bool still = cw_out_.finished && plant_.state().plate_v_b.norm() < kStillSpeed_mps;
+      const bool still = cw_cycle_.output().finished && plant_.state().plate_v_b.norm() < kStillSpeed_mps;
       still_ticks_ = still ? still_ticks_ + 1 : 0;
       if (still_ticks_ >= kStillTicks) {
         if (!ok(controller_.stop_demonstration())) {

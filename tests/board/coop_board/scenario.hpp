@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "coop/controller/controller.hpp"
+#include "coop/hal/control_cycle.hpp"
 #include "coop/hal/sim/coworker.hpp"
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
@@ -48,7 +49,7 @@ class Scenario {
   /// Returns false once the script is done (or failed).
   bool actuate() noexcept;
 
-  [[nodiscard]] const ControllerOutput& output() const noexcept { return out_; }
+  [[nodiscard]] const ControllerOutput& output() const noexcept { return cycle_.output(); }
   [[nodiscard]] Phase phase() const noexcept { return phase_; }
   [[nodiscard]] bool failed() const noexcept { return phase_ == Phase::kFailed; }
   [[nodiscard]] std::uint32_t ticks() const noexcept { return tick_; }
@@ -70,10 +71,7 @@ class Scenario {
   hal::sim::CoWorkerOutput cw_out_{};
   bool coworker_active_ = false;
   Controller controller_{};
-  ControllerInput in_{};
-  ControllerOutput out_{};
-  hal::RobotState state_{};
-  hal::RobotCommand command_{};
+  hal::ControlCycle cycle_{};  // the port's state, the controller's input, output and command
   Phase phase_ = Phase::kIdle;
   std::uint32_t tick_ = 0;
   std::uint32_t phase_ticks_ = 0;

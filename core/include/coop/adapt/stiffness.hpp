@@ -67,7 +67,7 @@ void reset(StiffnessState& state, const StiffnessParams& params) noexcept;
 [[nodiscard]] Status update_stiffness(StiffnessState& state, const StiffnessParams& params, const Vec3& v,
                                       const Vec3& a, const Mat3& Sigma_ap, Scalar dt) noexcept;
 
-/// Beyond the paper (docs/adaptation.md "Orientation variance"): the rotational analogue of (34)-(36),
+/// Beyond the paper (docs/adaptation.md, track_orientation_variance): the rotational analogue of (34)-(36),
 /// diagonal in tau_b. The rotational stiffness is the configured K_aq times a factor per axis,
 ///   f_i -> clamp(rho (s0_o + eps_o) / (Sigma_o,ii + eps_o), 0, max_factor),   |df_i/dt| <= factor_rate,
 /// so the initial Sigma_o = s0_o I keeps the configured gains and a consistent orientation stiffens them.
