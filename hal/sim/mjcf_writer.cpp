@@ -166,8 +166,8 @@ std::string bimanual_mjcf(const BimanualModel& model, bool include_payload, cons
   o << "  <actuator>\n" << arm_motors(model.arm[0], a1, 4) << arm_motors(model.arm[1], a2, 4) << "  </actuator>\n";
   if (scene.extra_worldbody.empty()) {  // with extra bodies the scene's author owns the keyframes (nq differs)
     o << "  <keyframe>\n    <key name=\"home\" qpos=\"";
-    for (std::size_t a = 0; a < 2; ++a)
-      for (int i = 0; i < 7; ++i) o << (a + std::size_t(i) == 0 ? "" : " ") << num(model.q_home[a][i]);
+    for (std::size_t a = 0; a < config::kArms; ++a)
+      for (int i = 0; i < int(config::kJointsPerArm); ++i) o << (a + std::size_t(i) == 0 ? "" : " ") << num(model.q_home[a][i]);
     o << "\"/>\n  </keyframe>\n";
   }
   o << scene.extra_sections << "</mujoco>\n";

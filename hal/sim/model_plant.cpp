@@ -50,7 +50,7 @@ Status ModelPlant::reset(const Vec14& q) noexcept {
   q_ = q;
   qd_.setZero();
   // The plate where arm 1 holds it.
-  const Status s = forward_kinematics(arm_[0], data_[0], q.head<7>());
+  const Status s = forward_kinematics(arm_[0], data_[0], q.head<config::kJointsPerArm>());
   if (!ok(s)) return s;
   const Pose plate_b = plate_from_tcp1(scene_, data_[0].tcp_b);
   R_plate_ = plate_b.R;
@@ -85,8 +85,8 @@ Status ModelPlant::evaluate(const Vec14& tau_motor, Vec14& qdd, Vec3& a_com, Vec
 
   for (std::size_t a = 0; a < kArms; ++a) {
     const Eigen::Index o = Eigen::Index(a * kJointsPerArm);
-    const Vec7 q = q_.segment<7>(o);
-    const Vec7 qd = qd_.segment<7>(o);
+    const Vec7 q = q_.segment<config::kJointsPerArm>(o);
+    const Vec7 qd = qd_.segment<config::kJointsPerArm>(o);
     ArmKinDyn kd;
     const Status s = compute_arm_tick(arm_[a], data_[a], q, qd, kd);
     if (!ok(s)) return s;
@@ -108,14 +108,14 @@ Status ModelPlant::evaluate(const Vec14& tau_motor, Vec14& qdd, Vec3& a_com, Vec
     plate_torque += -m + r_target.cross(-f);
 
     Vec7 tau_fric = Vec7::Zero();
-    for (Eigen::Index j = 0; j < 7; ++j) {
+    for (Eigen::Index j = 0; j < Eigen::Index(config::kJointsPerArm); ++j) {
       const lwr4::JointFriction fr = lwr4::friction(std::size_t(j));
       if (x.viscous) tau_fric(j) -= x.friction_scale * fr.viscous_Nms * qd(j);
       if (x.coulomb) tau_fric(j) -= x.friction_scale * fr.coulomb_Nm * std::tanh(qd(j) / x.coulomb_velocity_radps);
     }
     Vec7 tau_stop = Vec7::Zero();  // the joint stops (JointExtras::joint_stops)
     if (x.joint_stops) {
-      for (Eigen::Index j = 0; j < 7; ++j) {
+      for (Eigen::Index j = 0; j < Eigen::Index(config::kJointsPerArm); ++j) {
         const JointLimits& l = scene_.model.arm[a].limits[std::size_t(j)];
         const double above = q(j) - l.q_max, below = l.q_min - q(j);
         if (above > 0.0) tau_stop(j) = std::fmin(0.0, -x.stop_stiffness_Nmprad * above - x.stop_damping_Nmsprad * qd(j));
@@ -124,12 +124,12 @@ Status ModelPlant::evaluate(const Vec14& tau_motor, Vec14& qdd, Vec3& a_com, Vec
     }
     Mat7 H = kd.H;
     if (x.use_armature) H.diagonal() += x.armature;
-    const Vec7 rhs = tau_motor.segment<7>(o) + tau_fric + tau_ext + tau_stop - kd.h;
+    const Vec7 rhs = tau_motor.segment<config::kJointsPerArm>(o) + tau_fric + tau_ext + tau_stop - kd.h;
     const Eigen::LLT<Mat7> llt(H);
     if (llt.info() != Eigen::Success) return Status::kSingular;
-    qdd.segment<7>(o) = llt.solve(rhs);
-    last_friction_.segment<7>(o) = tau_fric;
-    last_external_.segment<7>(o) = tau_ext;
+    qdd.segment<config::kJointsPerArm>(o) = llt.solve(rhs);
+    last_friction_.segment<config::kJointsPerArm>(o) = tau_fric;
+    last_external_.segment<config::kJointsPerArm>(o) = tau_ext;
   }
   a_com = plate_force / plate_.mass;
   const Mat3 I_b = R_plate_ * plate_.inertia_com * R_plate_.transpose();
@@ -190,7 +190,7 @@ void ModelPlant::publish() noexcept {
   state_.plate_v_b = v_com_ + omega_.cross(state_.plate_b.p - p_com_);
   for (std::size_t a = 0; a < kArms; ++a) {
     const Eigen::Index o = Eigen::Index(a * kJointsPerArm);
-    if (ok(forward_kinematics(arm_[a], data_[a], q_.segment<7>(o)))) tcp_[a] = data_[a].tcp_b;
+    if (ok(forward_kinematics(arm_[a], data_[a], q_.segment<config::kJointsPerArm>(o)))) tcp_[a] = data_[a].tcp_b;
     // The flange: TCP * inverse(flange_to_tcp).
     state_.flange_b[a] = compose(tcp_[a], inverse(scene_.model.arm[a].flange_to_tcp));
   }

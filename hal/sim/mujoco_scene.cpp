@@ -100,12 +100,12 @@ std::string make_scene_mjcf(const SceneParams& scene, const MujocoSceneOptions& 
        num(0.5 * scene.rod.height_m) + "\" rgba=\"0.2 0.8 0.2 1\"/>\n";
   x += "    <geom name=\"obstacle\" type=\"box\" " + contact + " pos=\"" + vec(scene.obstacle.center_b) + "\" size=\"" +
        vec(0.5 * scene.obstacle.size_m) + "\" rgba=\"0.8 0.2 0.2 1\"/>\n";
-  for (std::size_t a = 0; a < 2; ++a) write_arm(x, scene, a);
+  for (std::size_t a = 0; a < config::kArms; ++a) write_arm(x, scene, a);
   if (options.with_plate) write_plate(x, scene);
   x += "  </worldbody>\n";
   if (options.with_plate) {
     x += "  <equality>\n";
-    for (std::size_t a = 0; a < 2; ++a) {
+    for (std::size_t a = 0; a < config::kArms; ++a) {
       // body1 = the plate, body2 = the TCP body; relpose = the TCP in the plate frame when held (the inverse
       // of the grasp object_in_tcp); anchor = the TCP origin. MuJoCo 2.2.2 compares body1's point at relpose's
       // position with body2's anchor, so the translational error is measured at the grasp point.

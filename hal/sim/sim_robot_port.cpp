@@ -41,12 +41,12 @@ Status SimRobotPort::read(RobotState& state) noexcept {
   for (std::size_t a = 0; a < kArms; ++a) {
     const Eigen::Index o = Eigen::Index(a * kJointsPerArm);
     ArmMeasurement& m = state.arm[a];
-    m.q = s.q.segment<7>(o);
-    m.qd = s.qd.segment<7>(o);
+    m.q = s.q.segment<kJointsPerArm>(o);
+    m.qd = s.qd.segment<kJointsPerArm>(o);
     // A joint torque sensor measures the torque transmitted through the joint: motor minus friction.
-    m.tau_measured = s.tau_motor.segment<7>(o) + s.tau_friction.segment<7>(o);
+    m.tau_measured = s.tau_motor.segment<kJointsPerArm>(o) + s.tau_friction.segment<kJointsPerArm>(o);
     m.has_tau_measured = true;
-    m.tau_external = s.tau_external.segment<7>(o);
+    m.tau_external = s.tau_external.segment<kJointsPerArm>(o);
     m.has_tau_external = config_.report_tau_external;
     m.status = fault_ ? ArmStatus::kFault : ArmStatus::kCommanding;
   }

@@ -158,7 +158,7 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
     fallback_torque(arm_1, arm_2, qdot, params, data, out);
     return Status::kSingular;
   }
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < int(config::kArms); ++i) {
     data.W[i] = ts.J_e.middleCols<kArmJoints>(kArmJoints * i).transpose();
     // column by column: Eigen's matrix-RHS triangular solve goes through its blocked (heap-capable) kernel
     for (int c = 0; c < kTask; ++c) data.llt_H[i].matrixL().solveInPlace(data.W[i].col(c));
@@ -279,7 +279,7 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
 
 ControlParams params_with_model_limits(const BimanualModel& model, const ControlParams& params) noexcept {
   ControlParams p = params;
-  for (std::size_t a = 0; a < 2; ++a) {
+  for (std::size_t a = 0; a < config::kArms; ++a) {
     for (std::size_t j = 0; j < config::kJointsPerArm; ++j) {
       const int i = int(config::kJointsPerArm * a + j);
       const Scalar limit = model.arm[a].limits[j].tau_max;
@@ -329,7 +329,7 @@ Status dynamically_consistent_inverse(const ControlData& data, Mat14x12& Jbar_e)
   if (task_inertia(data, M_e) != Status::kOk) return Status::kNotReady;
   const Mat12x14& J_e = data.ts.J_e;
   Mat7x12 Hinv_JT;
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < int(config::kArms); ++i) {
     for (int c = 0; c < kTask; ++c) Hinv_JT.col(c) = data.llt_H[i].solve(J_e.row(c).segment<kArmJoints>(kArmJoints * i).transpose());
     Jbar_e.middleRows<kArmJoints>(kArmJoints * i).noalias() = Hinv_JT.lazyProduct(M_e);
   }

@@ -19,7 +19,7 @@ Status joint_limit_torque(const BimanualModel& model, const Vec14& q, const Join
   if (!q.allFinite()) return Status::kNonFinite;
   if (p.gain == Scalar(0)) return Status::kOk;
   for (std::size_t arm = 0; arm < 2; ++arm) {
-    for (std::size_t j = 0; j < 7; ++j) {
+    for (std::size_t j = 0; j < config::kJointsPerArm; ++j) {
       const Eigen::Index i = Eigen::Index(7 * arm + j);
       const JointLimits& l = model.arm[arm].limits[j];
       const Scalar low = l.q_min + p.zone_rad - q(i);   // > 0: inside the lower zone
@@ -34,7 +34,7 @@ Scalar joint_limit_margin(const BimanualModel& model, const Vec14& q) noexcept {
   if (!q.allFinite()) return std::numeric_limits<Scalar>::quiet_NaN();
   Scalar margin = std::numeric_limits<Scalar>::infinity();
   for (std::size_t arm = 0; arm < 2; ++arm) {
-    for (std::size_t j = 0; j < 7; ++j) {
+    for (std::size_t j = 0; j < config::kJointsPerArm; ++j) {
       const Eigen::Index i = Eigen::Index(7 * arm + j);
       const JointLimits& l = model.arm[arm].limits[j];
       const Scalar m = std::fmin(q(i) - l.q_min, l.q_max - q(i));

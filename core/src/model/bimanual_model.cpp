@@ -35,13 +35,13 @@ Status distribute_object(BimanualModel& model, const RigidBodyInertia& object, c
                          Scalar share_arm1) noexcept {
   const Scalar shares[2] = {share_arm1, Scalar(1) - share_arm1};
   RigidBodyInertia part[2];
-  for (std::size_t a = 0; a < 2; ++a) {
+  for (std::size_t a = 0; a < config::kArms; ++a) {
     if (!model.arm[a].finalized) return Status::kWrongState;
     part[a] = scale_inertia(transform_inertia(object_in_tcp[a], object), shares[a]);
     const Status s = validate_inertia(part[a]);
     if (!ok(s)) return s;
   }
-  for (std::size_t a = 0; a < 2; ++a) {
+  for (std::size_t a = 0; a < config::kArms; ++a) {
     const Status s = set_payload(model.arm[a], part[a]);
     if (!ok(s)) return s;  // not reached: part[a] was validated above
     model.object_in_tcp[a] = object_in_tcp[a];
@@ -55,7 +55,7 @@ Status distribute_object(BimanualModel& model, const RigidBodyInertia& object, c
 
 BimanualModel make_default_bimanual_model() noexcept {
   BimanualModel model;
-  for (std::size_t a = 0; a < 2; ++a) {
+  for (std::size_t a = 0; a < config::kArms; ++a) {
     model.arm[a] = lwr4::make_arm_model();
     model.arm[a].base_b.p = Vec3(0, a == 0 ? kBaseOffsetY_m : -kBaseOffsetY_m, 0);
     // TCP_2 is the flange of arm 2 turned half a turn about its x axis, so that at the grasp both TCP frames
@@ -110,9 +110,9 @@ Status set_object_share(BimanualModel& model, Scalar share_arm1) noexcept {
 Status compute_bimanual_tick(const BimanualModel& model, BimanualData& data, const Vec14& q, const Vec14& qd,
                              std::array<ArmKinDyn, config::kArms>& out) noexcept {
   if (!q.allFinite() || !qd.allFinite()) return Status::kNonFinite;
-  for (std::size_t a = 0; a < 2; ++a) {
+  for (std::size_t a = 0; a < config::kArms; ++a) {
     const Eigen::Index o = Eigen::Index(a * config::kJointsPerArm);
-    const Status s = compute_arm_tick(model.arm[a], data.arm[a], q.segment<7>(o), qd.segment<7>(o), out[a]);
+    const Status s = compute_arm_tick(model.arm[a], data.arm[a], q.segment<config::kJointsPerArm>(o), qd.segment<config::kJointsPerArm>(o), out[a]);
     if (!ok(s)) return s;
   }
   return Status::kOk;

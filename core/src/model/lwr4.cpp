@@ -15,7 +15,7 @@ constexpr Scalar kDeg = kPi / Scalar(180);
 struct DhRow {
   Scalar d, alpha;
 };
-constexpr DhRow kDh[7] = {
+constexpr DhRow kDh[config::kJointsPerArm] = {
     {kShoulderHeight_m, +kPi / 2}, {0, -kPi / 2}, {kUpperArm_m, -kPi / 2}, {0, +kPi / 2},
     {kForearm_m, +kPi / 2},        {0, -kPi / 2}, {0, 0},
 };
@@ -27,7 +27,7 @@ constexpr DhRow kDh[7] = {
 struct LinkRow {
   Scalar m, rx, ry, rz, ixx, iyy, izz;
 };
-constexpr LinkRow kLinks[7] = {
+constexpr LinkRow kLinks[config::kJointsPerArm] = {
     {4.0, 0, -0.03, 0.12, 0.0038166, 0.0038166, 0.0036},
     {4.0, 0.0003, 0.059, 0.042, 0.05, 0.018, 0.044},
     {3.0, 0, 0.03, 0.13, 0.08, 0.075, 0.01},
@@ -42,48 +42,48 @@ constexpr LinkRow kLinks[7] = {
 struct LimitRow {
   Scalar q_deg, qd_deg_s, tau_Nm;
 };
-constexpr LimitRow kLimits[7] = {
+constexpr LimitRow kLimits[config::kJointsPerArm] = {
     {170, 110, 176}, {120, 110, 176}, {170, 128, 100}, {120, 128, 100},
     {170, 204, 100}, {120, 184, 38},  {170, 184, 38},
 };
 
 // Joint friction. Source: Jubien, Gautier, Janot, "Dynamic identification of the Kuka LWR robot using motor
 // torques and joint torque sensors data", IFAC 2014 (via ISIR-SYROCO/kukaKDL). Coulomb [Nm], viscous [Nm s/rad].
-constexpr JointFriction kFriction[7] = {
+constexpr JointFriction kFriction[config::kJointsPerArm] = {
     {11.9, 14.4}, {11.5, 15.3}, {8.98, 6.55}, {8.35, 11.0}, {8.31, 4.29}, {4.72, 2.26}, {6.04, 1.6},
 };
 
 }  // namespace
 
-JointFriction friction(std::size_t joint) noexcept { return joint < 7 ? kFriction[joint] : JointFriction{0, 0}; }
+JointFriction friction(std::size_t joint) noexcept { return joint < config::kJointsPerArm ? kFriction[joint] : JointFriction{0, 0}; }
 
 JointLimits joint_limits(std::size_t joint) noexcept {
-  if (joint >= 7) return JointLimits{};
+  if (joint >= config::kJointsPerArm) return JointLimits{};
   const LimitRow& l = kLimits[joint];
   return JointLimits{-l.q_deg * kDeg, l.q_deg * kDeg, l.qd_deg_s * kDeg, l.tau_Nm};
 }
 
 Vec14 bimanual_torque_limits() noexcept {
   Vec14 tau_max;
-  for (Eigen::Index i = 0; i < 14; ++i) tau_max(i) = kLimits[std::size_t(i) % 7].tau_Nm;
+  for (Eigen::Index i = 0; i < Eigen::Index(config::kJoints); ++i) tau_max(i) = kLimits[std::size_t(i) % config::kJointsPerArm].tau_Nm;
   return tau_max;
 }
 
 Vec7 position_limits() noexcept {
   Vec7 q_max;
-  for (Eigen::Index i = 0; i < 7; ++i) q_max(i) = joint_limits(std::size_t(i)).q_max;
+  for (Eigen::Index i = 0; i < Eigen::Index(config::kJointsPerArm); ++i) q_max(i) = joint_limits(std::size_t(i)).q_max;
   return q_max;
 }
 
 Vec7 velocity_limits() noexcept {
   Vec7 qd_max;
-  for (Eigen::Index i = 0; i < 7; ++i) qd_max(i) = joint_limits(std::size_t(i)).qd_max;
+  for (Eigen::Index i = 0; i < Eigen::Index(config::kJointsPerArm); ++i) qd_max(i) = joint_limits(std::size_t(i)).qd_max;
   return qd_max;
 }
 
 ArmModel make_arm_model() noexcept {
   ArmModel model;
-  for (std::size_t i = 0; i < 7; ++i) {
+  for (std::size_t i = 0; i < config::kJointsPerArm; ++i) {
     model.dh[i] = DhJoint{kDh[i].d, 0, kDh[i].alpha, 0};
     const LinkRow& l = kLinks[i];
     model.link[i].mass = l.m;

@@ -56,17 +56,17 @@ void compute_extended_jacobian(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, c
   const Mat3 S_u = skew(x.u_b);
   const Mat3 I = Mat3::Identity();
   // (19), exact rotation rows (header): omega_a = 1/2 (I + S(u)) omega_1 + 1/2 (I - S(u)) omega_2.
-  J_e.block<3, 7>(kAbsPos, 0).noalias() = Scalar(0.5) * J1p;
-  J_e.block<3, 7>(kAbsPos, 7).noalias() = Scalar(0.5) * J2p;
-  J_e.block<3, 7>(kAbsRot, 0).noalias() = Scalar(0.5) * (I + S_u) * J1w;
-  J_e.block<3, 7>(kAbsRot, 7).noalias() = Scalar(0.5) * (I - S_u) * J2w;
+  J_e.block<3, config::kJointsPerArm>(kAbsPos, 0).noalias() = Scalar(0.5) * J1p;
+  J_e.block<3, config::kJointsPerArm>(kAbsPos, config::kJointsPerArm).noalias() = Scalar(0.5) * J2p;
+  J_e.block<3, config::kJointsPerArm>(kAbsRot, 0).noalias() = Scalar(0.5) * (I + S_u) * J1w;
+  J_e.block<3, config::kJointsPerArm>(kAbsRot, config::kJointsPerArm).noalias() = Scalar(0.5) * (I - S_u) * J2w;
   // (22): R_1^T [-J_1p + S(p_2 - p_1) J_1w, J_2p; -J_1w, J_2w]
   const Mat3 R_1T = R_1.transpose();
   const Mat3 S_d = skew(arm_2.tcp.p - arm_1.tcp.p);
-  J_e.block<3, 7>(kRelPos, 0).noalias() = R_1T * (S_d * J1w - J1p);
-  J_e.block<3, 7>(kRelPos, 7).noalias() = R_1T * J2p;
-  J_e.block<3, 7>(kRelRot, 0).noalias() = -R_1T * J1w;
-  J_e.block<3, 7>(kRelRot, 7).noalias() = R_1T * J2w;
+  J_e.block<3, config::kJointsPerArm>(kRelPos, 0).noalias() = R_1T * (S_d * J1w - J1p);
+  J_e.block<3, config::kJointsPerArm>(kRelPos, config::kJointsPerArm).noalias() = R_1T * J2p;
+  J_e.block<3, config::kJointsPerArm>(kRelRot, 0).noalias() = -R_1T * J1w;
+  J_e.block<3, config::kJointsPerArm>(kRelRot, config::kJointsPerArm).noalias() = R_1T * J2w;
 }
 
 Status compute_task_space(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot,
@@ -84,8 +84,8 @@ Status compute_task_space(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const 
   out.xdot_e.noalias() = out.J_e * qdot;
 
   // Arm TCP twists and bias accelerations a_i = J_i' theta_i' (tau_b).
-  const Vec6 t_1 = arm_1.J * qdot.head<7>();
-  const Vec6 t_2 = arm_2.J * qdot.tail<7>();
+  const Vec6 t_1 = arm_1.J * qdot.head<config::kJointsPerArm>();
+  const Vec6 t_2 = arm_2.J * qdot.tail<config::kJointsPerArm>();
   const Vec3 v_1 = t_1.head<3>(), w_1 = t_1.tail<3>();
   const Vec3 v_2 = t_2.head<3>(), w_2 = t_2.tail<3>();
   const Vec3 a_1p = arm_1.Jdot_qdot.head<3>(), a_1w = arm_1.Jdot_qdot.tail<3>();

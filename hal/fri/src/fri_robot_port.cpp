@@ -294,7 +294,7 @@ Status FriRobotPort::write(const RobotCommand& command) noexcept {
     result = Status::kNonFinite;
   } else {
     bool saturated = false;
-    for (Eigen::Index j = 0; j < 14; ++j) {
+    for (Eigen::Index j = 0; j < Eigen::Index(hal::kJoints); ++j) {
       const double lim = config_.tau_max(j);
       if (tau(j) > lim || tau(j) < -lim) {
         tau(j) = clamp(tau(j), -lim, lim);
@@ -310,7 +310,7 @@ Status FriRobotPort::write(const RobotCommand& command) noexcept {
   for (std::size_t i = 0; i < kArms; ++i) {
     if (!arm_[i].fresh) continue;  // nothing to answer
     if (arm_commanding(i)) {
-      Vec7 add = tau.segment<7>(Eigen::Index(7 * i));
+      Vec7 add = tau.segment<kJoints>(Eigen::Index(kJoints * i));
       if (config_.subtract_reported_gravity)
         for (std::size_t j = 0; j < kJoints; ++j) add(Eigen::Index(j)) -= double(arm_[i].msr.data.gravity[j]);
       send_answer(i, &add);
@@ -343,7 +343,7 @@ void FriRobotPort::send_answer(std::size_t i, const Vec7* add_torque) noexcept {
     d.jnt_damping[j] = safe ? to_f32(config_.hold_damping) : 0.0f;
     double add = 0.0;
     if (!safe && add_torque != nullptr) {
-      const double lim = config_.tau_max(Eigen::Index(7 * i + j));
+      const double lim = config_.tau_max(Eigen::Index(kJoints * i + j));
       add = clamp((*add_torque)(jj), -lim, lim);
     }
     d.add_jnt_trq[j] = to_f32(add);
