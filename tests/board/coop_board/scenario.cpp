@@ -158,8 +158,8 @@ void Scenario::sense() noexcept {
   if (coworker_active_) {
     const PlantState& ps = plant_.state();
     if (!ok(coworker_.step(kDt, ps.plate_b, ps.plate_v_b, ps.plate_omega_b, cw_out_))) fail("co-worker step");
-    force.force_b = cw_cycle_.output().force_b;
-    force.point_plate = cw_cycle_.output().point_plate;
+    force.force_b = cw_out_.force_b;
+    force.point_plate = cw_out_.point_plate;
   } else {
     cw_out_ = CoWorkerOutput{};
   }
@@ -213,7 +213,7 @@ bool Scenario::actuate() noexcept {
       }
       break;
     case Phase::kDemonstrating: {
-      const bool still = cw_cycle_.output().finished && plant_.state().plate_v_b.norm() < kStillSpeed_mps;
+      const bool still = cw_out_.finished && plant_.state().plate_v_b.norm() < kStillSpeed_mps;
       still_ticks_ = still ? still_ticks_ + 1 : 0;
       if (still_ticks_ >= kStillTicks) {
         if (!ok(controller_.stop_demonstration())) {
