@@ -40,3 +40,12 @@ if(NOT TEST coop_audit_include_rules)
   set_tests_properties(coop_audit_include_rules coop_audit_include_rules_catches_violation
     PROPERTIES TIMEOUT 60 LABELS audit)
 endif()
+
+# Controller::tick stays a dispatcher of the per-state steps (docs/controller.md): at most 60 lines.
+if(NOT TEST coop_audit_tick_dispatcher)
+  add_test(NAME coop_audit_tick_dispatcher COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/dispatcher_length.sh ${PROJECT_SOURCE_DIR} 60)
+  add_test(NAME coop_audit_tick_dispatcher_catches_violation
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/dispatcher_length.sh --self-test)
+  set_tests_properties(coop_audit_tick_dispatcher coop_audit_tick_dispatcher_catches_violation
+    PROPERTIES TIMEOUT 60 LABELS audit)
+endif()
