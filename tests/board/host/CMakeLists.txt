@@ -17,7 +17,7 @@ add_subdirectory(${COOP_ROOT}/core ${CMAKE_BINARY_DIR}/core)
 # The portable simulation HAL, from the same sources as coop::hal (hal/CMakeLists.txt also brings the
 # transports and their POSIX carriers, which this comparison does not need).
 include(CoopCoreRules)
-add_library(coop_board_host_sim STATIC ${COOP_ROOT}/hal/src/robot_port.cpp ${COOP_ROOT}/hal/sim/coworker.cpp
+add_library(coop_board_host_sim STATIC ${COOP_ROOT}/hal/src/robot_port.cpp ${COOP_ROOT}/hal/src/control_cycle.cpp ${COOP_ROOT}/hal/sim/coworker.cpp
   ${COOP_ROOT}/hal/sim/scene.cpp ${COOP_ROOT}/hal/sim/sim_robot_port.cpp ${COOP_ROOT}/hal/sim/model_plant.cpp)
 target_include_directories(coop_board_host_sim PUBLIC ${COOP_ROOT}/hal/include)
 target_link_libraries(coop_board_host_sim PUBLIC coop::core)
