@@ -2,13 +2,15 @@
 // bus-load budget table, or a loopback latency measurement (master and drives in one process).
 //
 //   coop-cia402-drive-sim --bus-budget
-//   coop-cia402-drive-sim --serve ethercat-udp [--port 34980] [--peer 34981] [--seconds N]
-//   coop-cia402-drive-sim --serve can-vcan [--fd] (vcan0 = arm 1, vcan1 = arm 2) [--seconds N]
+//   coop-cia402-drive-sim --serve ethercat-udp [--port 34980] [--peer 34981] [--seconds S | --forever]
+//   coop-cia402-drive-sim --serve can-vcan [--fd] (vcan0 = arm 1, vcan1 = arm 2) [--seconds S | --forever]
 //   coop-cia402-drive-sim --latency can-fd|can-classic|ethercat-udp [--seconds 60]
-//   fault injection for --serve: --fault-drive I --fault-cycle C, --lost FROM COUNT, --wrong-wkc FROM COUNT,
-//   --late FROM COUNT
+//   fault injection for --serve: --fault-drive I --fault-cycle C, --lost FROM:COUNT, --wrong-wkc FROM:COUNT,
+//   --late FROM:COUNT
+// Options are parsed strictly (coop/tools/cli.hpp): an unknown option or a malformed value exits with 2.
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -21,9 +23,11 @@
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/platform/posix/periodic_clock.hpp"
 #include "coop/tools/cia402_drive_sim.hpp"
+#include "coop/tools/cli.hpp"
 
 using namespace coop;
 using namespace coop::hal;
+namespace cli = coop::tools::cli;
 
 namespace {
 
@@ -157,18 +161,26 @@ int serve(int argc, char** argv, const char* what) {
   double seconds = 0;
   std::uint16_t port = ethercat::kUdpPort, peer = 34981;
   bool fd = false;
-  for (int i = 2; i < argc; ++i) {
-    const char* a = argv[i];
-    auto next = [&](int k) { return i + k < argc ? std::atoll(argv[i + k]) : 0; };
-    if (!std::strcmp(a, "--seconds")) { seconds = double(next(1)); ++i; }
-    else if (!std::strcmp(a, "--port")) { port = std::uint16_t(next(1)); ++i; }
-    else if (!std::strcmp(a, "--peer")) { peer = std::uint16_t(next(1)); ++i; }
-    else if (!std::strcmp(a, "--fd")) fd = true;
-    else if (!std::strcmp(a, "--fault-drive")) { faults.drive_fault_drive = std::size_t(next(1)); ++i; }
-    else if (!std::strcmp(a, "--fault-cycle")) { faults.drive_fault_cycle = next(1); ++i; }
-    else if (!std::strcmp(a, "--lost")) { faults.lost_from = next(1); faults.lost_count = std::uint32_t(next(2)); i += 2; }
-    else if (!std::strcmp(a, "--wrong-wkc")) { faults.wrong_wkc_from = next(1); faults.wrong_wkc_count = std::uint32_t(next(2)); i += 2; }
-    else if (!std::strcmp(a, "--late")) { faults.late_from = next(1); faults.late_count = std::uint32_t(next(2)); i += 2; }
+  cli::Args args("coop-cia402-drive-sim", argc, argv, 3);
+  while (args.more()) {
+    const std::string a = args.option();
+    bool good = true;
+    std::uint64_t from = 0, count = 0;
+    if (a == "--seconds") good = args.real_value(seconds, 1e-3, 1e7);
+    else if (a == "--forever") seconds = 0;
+    else if (a == "--port") good = args.unsigned_value(port, 1, 65535);
+    else if (a == "--peer") good = args.unsigned_value(peer, 1, 65535);
+    else if (a == "--fd") fd = true;
+    else if (a == "--fault-drive") good = args.unsigned_value(faults.drive_fault_drive, 0, cia402::kDrives - 1);
+    else if (a == "--fault-cycle") good = args.unsigned_value(faults.drive_fault_cycle, 0, INT64_MAX);
+    else if (a == "--lost" || a == "--wrong-wkc" || a == "--late") {
+      good = args.count_and_count(from, 0, INT64_MAX, count, 1, UINT32_MAX);
+      std::int64_t& f = a == "--lost" ? faults.lost_from : a == "--late" ? faults.late_from : faults.wrong_wkc_from;
+      std::uint32_t& c = a == "--lost" ? faults.lost_count : a == "--late" ? faults.late_count : faults.wrong_wkc_count;
+      f = std::int64_t(from);
+      c = std::uint32_t(count);
+    } else return args.unknown();
+    if (!good) return args.fail();
   }
   static sim::ModelPlant plant;
   (void)plant.configure(sim::default_scene());
@@ -215,12 +227,18 @@ int main(int argc, char** argv) {
   if (argc >= 2 && !std::strcmp(argv[1], "--bus-budget")) return bus_budget();
   if (argc >= 3 && !std::strcmp(argv[1], "--latency")) {
     double seconds = 60;
-    if (argc >= 5 && !std::strcmp(argv[3], "--seconds")) seconds = std::atof(argv[4]);
+    cli::Args args("coop-cia402-drive-sim", argc, argv, 3);
+    while (args.more()) {
+      const std::string a = args.option();
+      if (a != "--seconds") return args.unknown();
+      if (!args.real_value(seconds, 1e-3, 1e7)) return args.fail();
+    }
     return latency(argv[2], seconds);
   }
   if (argc >= 3 && !std::strcmp(argv[1], "--serve")) return serve(argc, argv, argv[2]);
   std::fprintf(stderr,
                "usage: coop-cia402-drive-sim --bus-budget | --latency can-fd|can-classic|ethercat-udp [--seconds S]\n"
-               "       | --serve ethercat-udp|can-vcan [options]\n");
+               "       | --serve ethercat-udp|can-vcan [--port N] [--peer N] [--fd] [--seconds S | --forever]\n"
+               "         [--fault-drive I] [--fault-cycle C] [--lost FROM:COUNT] [--wrong-wkc FROM:COUNT] [--late FROM:COUNT]\n");
   return 2;
 }

@@ -20,6 +20,6 @@ endif()
 target_compile_options(coop_experiment PRIVATE -Wall -Wextra -Wshadow -Werror)
 
 add_executable(coop-sim main.cpp)
-target_link_libraries(coop-sim PRIVATE coop_experiment)
+target_link_libraries(coop-sim PRIVATE coop_experiment coop_tools_cli)
 target_compile_options(coop-sim PRIVATE -Wall -Wextra -Werror)
 install(TARGETS coop-sim RUNTIME DESTINATION bin)

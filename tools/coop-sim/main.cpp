@@ -1,5 +1,6 @@
 // coop-sim: the paper's experiment (section V) with the controller in the loop over the simulation HAL.
 // Usage: coop-sim [--scenario FILE.json] [options]   (coop-sim --help; docs/experiment.md)
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -7,6 +8,7 @@
 #include <iostream>
 #include <string>
 
+#include "coop/tools/cli.hpp"
 #include "experiment.hpp"
 
 namespace {
@@ -40,7 +42,11 @@ int main(int argc, char** argv) {
   bool quiet = false;
   // the scenario file first, then the options on top
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) {
+    if (std::strcmp(argv[i], "--scenario") == 0) {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "coop-sim: --scenario needs a value\n");
+        return 2;
+      }
       std::ifstream f(argv[i + 1]);
       if (!f) {
         std::fprintf(stderr, "coop-sim: cannot open %s\n", argv[i + 1]);
@@ -61,52 +67,52 @@ int main(int argc, char** argv) {
     }
   }
   nlohmann::json overrides = nlohmann::json::object();
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "coop-sim: %s needs %s\n", a.c_str(), what);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    try {
-      if (a == "--help" || a == "-h") {
-        usage();
-        return 0;
-      } else if (a == "--scenario") {
-        ++i;
-      } else if (a == "--plant") {
-        overrides["plant"] = value("mujoco|model");
-      } else if (a == "--transport") {
-        overrides["transport"] = value("sim|fri|can-fd|can-classic|ethercat-udp|ethercat-raw");
-      } else if (a == "--seed") {
-        overrides["seed"] = std::stoull(value("a number"));
-      } else if (a == "--repetitions") {
-        overrides["repetitions"] = std::stoi(value("a number"));
-      } else if (a == "--relearn-max") {
-        overrides["max_relearn_repetitions"] = std::stoi(value("a number"));
-      } else if (a == "--displacement") {
-        overrides["displacement_y_m"] = std::stod(value("metres"));
-      } else if (a == "--sloppy") {
-        overrides["sloppy"] = true;
-      } else if (a == "--no-sloppy-check") {
-        overrides["sloppy_check"] = false;
-      } else if (a == "--realtime") {
-        overrides["realtime"] = true;
-      } else if (a == "--output") {
-        overrides["output_dir"] = value("a folder");
-      } else if (a == "--no-files") {
-        overrides["write_files"] = false;
-      } else if (a == "--quiet") {
-        quiet = true;
-      } else {
-        std::fprintf(stderr, "coop-sim: unknown option %s (--help)\n", a.c_str());
-        return 2;
-      }
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "coop-sim: bad value for %s\n", a.c_str());
-      return 2;
+  coop::tools::cli::Args args("coop-sim", argc, argv);
+  while (args.more()) {
+    const std::string a = args.option();
+    const char* text = nullptr;
+    if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else if (a == "--scenario") {
+      if (!args.text_value(text)) return args.fail();  // read above
+    } else if (a == "--plant") {
+      if (!args.text_value(text)) return args.fail();
+      overrides["plant"] = text;
+    } else if (a == "--transport") {
+      if (!args.text_value(text)) return args.fail();
+      overrides["transport"] = text;
+    } else if (a == "--seed") {
+      std::uint64_t seed = 0;
+      if (!args.unsigned_value(seed, 0, UINT64_MAX)) return args.fail();
+      overrides["seed"] = seed;
+    } else if (a == "--repetitions") {
+      int n = 0;
+      if (!args.unsigned_value(n, 1, 100)) return args.fail();
+      overrides["repetitions"] = n;
+    } else if (a == "--relearn-max") {
+      int n = 0;
+      if (!args.unsigned_value(n, 0, 100)) return args.fail();
+      overrides["max_relearn_repetitions"] = n;
+    } else if (a == "--displacement") {
+      double y = 0;
+      if (!args.real_value(y, -0.5, 0.5)) return args.fail();  // [m]: the rod stays within the arms' reach
+      overrides["displacement_y_m"] = y;
+    } else if (a == "--sloppy") {
+      overrides["sloppy"] = true;
+    } else if (a == "--no-sloppy-check") {
+      overrides["sloppy_check"] = false;
+    } else if (a == "--realtime") {
+      overrides["realtime"] = true;
+    } else if (a == "--output") {
+      if (!args.text_value(text)) return args.fail();
+      overrides["output_dir"] = text;
+    } else if (a == "--no-files") {
+      overrides["write_files"] = false;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else {
+      return args.unknown();
     }
   }
   std::string error;

@@ -8,7 +8,7 @@ target_link_libraries(coop_fri_krc PUBLIC coop::hal_fri coop::hal_fri_posix coop
 target_compile_options(coop_fri_krc PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
 
 add_executable(fri-robot-sim main.cpp)
-target_link_libraries(fri-robot-sim PRIVATE coop_fri_krc)
+target_link_libraries(fri-robot-sim PRIVATE coop_fri_krc coop_tools_cli)
 target_compile_options(fri-robot-sim PRIVATE -Wall -Wextra -Werror)
 if(TARGET coop_hal_mujoco)
   target_link_libraries(fri-robot-sim PRIVATE coop::hal_mujoco)

@@ -8,6 +8,7 @@
 // plant, prints the per-arm state, quality and counters once a second and a summary at the end.
 #include <atomic>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -19,11 +20,13 @@
 #ifdef COOP_FRI_SIM_MUJOCO
 #include "coop/hal/sim/mujoco_plant.hpp"
 #endif
+#include "coop/tools/cli.hpp"
 #include "krc_emulator.hpp"
 #include "krc_udp.hpp"
 
 using namespace coop;
 using namespace coop::fri_sim;
+namespace cli = coop::tools::cli;
 
 namespace {
 
@@ -35,7 +38,8 @@ void usage() {
                "usage: fri-robot-sim [--remote IP] [--port1 N] [--port2 N] [--seconds S] [--plant model|mujoco]\n"
                "                     [--auto-start] [--loss R] [--cmd-loss R] [--burst START:LEN] [--duplicate R]\n"
                "                     [--reorder R] [--delay R:CYCLES] [--corrupt R] [--truncate R] [--arms MASK]\n"
-               "                     [--seed N]\n");
+               "                     [--seed N]\n"
+               "  R: a rate in [0, 1]; --seconds S > 0 (default 60); --arms 1, 2 or 3 (bit 0 = arm 1)\n");
 }
 
 void print_arm(const KrcEmulator& krc, std::size_t a) {
@@ -61,45 +65,40 @@ int main(int argc, char** argv) {
   KrcEmulatorConfig cfg;
   double seconds = 60.0;
   const char* plant_name = "model";
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    auto need = [&]() {
-      if (v == nullptr) {
-        usage();
-        std::exit(2);
-      }
-      ++i;
-      return v;
-    };
-    if (!std::strcmp(a, "--remote")) udp.remote_address = need();
-    else if (!std::strcmp(a, "--port1")) udp.remote_port[0] = std::uint16_t(std::atoi(need()));
-    else if (!std::strcmp(a, "--port2")) udp.remote_port[1] = std::uint16_t(std::atoi(need()));
-    else if (!std::strcmp(a, "--seconds")) seconds = std::atof(need());
-    else if (!std::strcmp(a, "--plant")) plant_name = need();
-    else if (!std::strcmp(a, "--auto-start")) cfg.auto_start = true;
-    else if (!std::strcmp(a, "--loss")) cfg.faults.loss_rate = std::atof(need());
-    else if (!std::strcmp(a, "--cmd-loss")) cfg.faults.command_loss_rate = std::atof(need());
-    else if (!std::strcmp(a, "--burst")) {
-      const char* s = need();
-      cfg.faults.burst_start_cycle = std::strtoull(s, nullptr, 10);
-      const char* colon = std::strchr(s, ':');
-      cfg.faults.burst_length = colon ? std::uint32_t(std::atoi(colon + 1)) : 0;
-    } else if (!std::strcmp(a, "--duplicate")) cfg.faults.duplicate_rate = std::atof(need());
-    else if (!std::strcmp(a, "--reorder")) cfg.faults.reorder_rate = std::atof(need());
-    else if (!std::strcmp(a, "--delay")) {
-      const char* s = need();
-      cfg.faults.delay_rate = std::atof(s);
-      const char* colon = std::strchr(s, ':');
-      if (colon) cfg.faults.delay_cycles = std::uint32_t(std::atoi(colon + 1));
-    } else if (!std::strcmp(a, "--corrupt")) cfg.faults.corrupt_rate = std::atof(need());
-    else if (!std::strcmp(a, "--truncate")) cfg.faults.truncate_rate = std::atof(need());
-    else if (!std::strcmp(a, "--arms")) cfg.faults.arm_mask = std::uint8_t(std::atoi(need()));
-    else if (!std::strcmp(a, "--seed")) cfg.faults.seed = std::strtoull(need(), nullptr, 10);
+  cli::Args args("fri-robot-sim", argc, argv);
+  while (args.more()) {
+    const std::string a = args.option();
+    bool good = true;
+    std::uint64_t n = 0, m = 0;
+    if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else if (a == "--remote") good = args.text_value(udp.remote_address);
+    else if (a == "--port1") good = args.unsigned_value(udp.remote_port[0], 1, 65535);
+    else if (a == "--port2") good = args.unsigned_value(udp.remote_port[1], 1, 65535);
+    else if (a == "--seconds") good = args.real_value(seconds, 1e-3, 1e7);
+    else if (a == "--plant") good = args.text_value(plant_name);
+    else if (a == "--auto-start") cfg.auto_start = true;
+    else if (a == "--loss") good = args.real_value(cfg.faults.loss_rate, 0, 1);
+    else if (a == "--cmd-loss") good = args.real_value(cfg.faults.command_loss_rate, 0, 1);
+    else if (a == "--burst") {
+      good = args.count_and_count(n, 0, UINT64_MAX, m, 0, UINT32_MAX);
+      cfg.faults.burst_start_cycle = n;
+      cfg.faults.burst_length = std::uint32_t(m);
+    } else if (a == "--duplicate") good = args.real_value(cfg.faults.duplicate_rate, 0, 1);
+    else if (a == "--reorder") good = args.real_value(cfg.faults.reorder_rate, 0, 1);
+    else if (a == "--delay") {
+      good = args.real_and_count(cfg.faults.delay_rate, 0, 1, n, 1, 1000, cfg.faults.delay_cycles);
+      cfg.faults.delay_cycles = std::uint32_t(n);
+    } else if (a == "--corrupt") good = args.real_value(cfg.faults.corrupt_rate, 0, 1);
+    else if (a == "--truncate") good = args.real_value(cfg.faults.truncate_rate, 0, 1);
+    else if (a == "--arms") good = args.unsigned_value(cfg.faults.arm_mask, 1, 3);
+    else if (a == "--seed") good = args.unsigned_value(cfg.faults.seed, 0, UINT64_MAX);
     else {
       usage();
-      return 2;
+      return args.unknown();
     }
+    if (!good) return args.fail();
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

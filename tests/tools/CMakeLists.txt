@@ -1,0 +1,8 @@
+# The programs' command lines: strict parsing (coop/tools/cli.hpp) as a library and as the programs use it.
+coop_add_test(coop_test_cli SOURCES test_cli.cpp LIBS coop_tools_cli)
+if(TARGET coop-sim AND TARGET fri-robot-sim AND TARGET coop-cia402-drive-sim)
+  add_test(NAME coop_programs_refuse_bad_options
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs_refuse_bad_options.sh
+            $<TARGET_FILE:coop-sim> $<TARGET_FILE:fri-robot-sim> $<TARGET_FILE:coop-cia402-drive-sim>)
+  set_tests_properties(coop_programs_refuse_bad_options PROPERTIES TIMEOUT 120)
+endif()
