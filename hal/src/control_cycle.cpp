@@ -36,6 +36,11 @@ Status ControlCycle::read(RobotPort& port) noexcept {
 }
 
 Status ControlCycle::control(Controller& controller) noexcept {
+  background_work_ = 0;
+  if (schedule_ == BackgroundSchedule::kBeforeEachTick && controller.learning_pending()) {
+    (void)controller.background_step(config::kEncodeSamplesPerSlice, background_work_);
+    ++counters_.background_units;
+  }
   const Status s = controller.tick(input_, output_);
   if (output_.state == ControllerState::kFaulted) ++counters_.controller_faulted;
   command_.tau = output_.tau;

@@ -16,11 +16,15 @@ struct Rig {
   Controller controller;
   test::ModelPlant plant;
   ControllerOutput out;
+  std::size_t work = 0;  // samples the background unit of the last tick processed
   Vec3 start = Vec3::Zero();
   Status tick(const Vec3& F = Vec3::Zero(), ArmLink arm1 = ArmLink::kCommanding, ArmLink arm2 = ArmLink::kCommanding) {
     ControllerInput in;
     in.q = plant.q;
     in.qd = plant.qd;
+    // the deterministic schedule of the simulation: one background unit before each tick
+    work = 0;
+    if (controller.learning_pending()) (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
     in.arm = {arm1, arm2};
     const Status s = controller.tick(in, out);
     plant.step(out.tau, F);

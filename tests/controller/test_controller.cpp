@@ -17,11 +17,15 @@ struct Rig {
   Controller controller;
   test::ModelPlant plant;
   ControllerOutput out;
+  std::size_t work = 0;  // samples the background unit of the last tick processed
   Vec3 start = Vec3::Zero();
   Status tick(const Vec3& F = Vec3::Zero()) {
     ControllerInput in;
     in.q = plant.q;
     in.qd = plant.qd;
+    // the deterministic schedule of the simulation: one background unit before each tick
+    work = 0;
+    if (controller.learning_pending()) (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
     const Status s = controller.tick(in, out);
     plant.step(out.tau, F);
     return s;
@@ -64,7 +68,7 @@ void demonstrate(Rig& r, double duration = 4.0) {
   int ticks = 0;
   while (r.controller.state() == ControllerState::kEncoding && ticks < 20000) {
     (void)r.tick();
-    worst = std::max(worst, r.out.work_samples);
+    worst = std::max(worst, r.work);
     ++ticks;
   }
   CHECK(r.controller.state() == ControllerState::kReady);
@@ -79,7 +83,7 @@ int cooperate(Rig& r, Human human, std::size_t* worst_work = nullptr) {
   int ticks = 0;
   while (r.controller.state() != ControllerState::kReady && ticks < 60000) {
     (void)r.tick(human(r));
-    if (worst_work) *worst_work = std::max(*worst_work, r.out.work_samples);
+    if (worst_work) *worst_work = std::max(*worst_work, r.work);
     CHECK(r.out.tau.allFinite());
     if (r.controller.state() == ControllerState::kFaulted) {
       printf("faulted at tick %d: %s, tick status %s\n", ticks, to_string(r.controller.last_error()), to_string(r.out.status));

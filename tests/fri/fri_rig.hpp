@@ -86,7 +86,7 @@ template <class Port>
 ScenarioResult run_scenario(Port& port, Controller& c, Guide& guide, void (*pre_write)(void*) = nullptr,
                             void* user = nullptr) {
   ScenarioResult r;
-  hal::ControlCycle cycle;
+  hal::ControlCycle cycle(hal::BackgroundSchedule::kBeforeEachTick);
   const hal::RobotState& s = cycle.state();
   auto tick = [&]() {
     (void)cycle.read(port);

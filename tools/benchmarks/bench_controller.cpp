@@ -22,6 +22,13 @@ struct ControllerRig {
   ControllerInput in;
   ControllerOutput out;
 
+  /// The learning's background unit (the simulation's schedule: one before each tick); `work` = its samples.
+  std::size_t background() {
+    std::size_t work = 0;
+    if (controller.learning_pending()) (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
+    return work;
+  }
+
   ControllerRig() {
     in.q << model.q_home[0], model.q_home[1];
     in.qd.setZero();
@@ -44,7 +51,10 @@ struct ControllerRig {
     (void)arms;
     (void)data;
     if (!ok(controller.stop_demonstration())) std::abort();
-    while (controller.state() == ControllerState::kEncoding) (void)controller.tick(in, out);
+    while (controller.state() == ControllerState::kEncoding) {
+      (void)background();
+      (void)controller.tick(in, out);
+    }
     if (controller.state() != ControllerState::kReady) std::abort();
     in.q = q0;
   }
@@ -52,6 +62,7 @@ struct ControllerRig {
   void reach(ControllerState wanted) {
     for (long i = 0; i < 200000 && controller.state() != wanted; ++i) {
       if (controller.state() == ControllerState::kReady) (void)controller.start_repetition();
+      (void)background();
       (void)controller.tick(in, out);
     }
     if (controller.state() != wanted) std::abort();
@@ -69,11 +80,15 @@ void run_state(benchmark::State& state, ControllerState wanted) {
   double worst_ns = 0;
   std::size_t worst_work = 0;
   for (auto _ : state) {
+    if (r.controller.learning_pending()) {  // the background's work is not the tick's: not timed
+      state.PauseTiming();
+      worst_work = std::max(worst_work, r.background());
+      state.ResumeTiming();
+    }
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(r.controller.tick(r.in, r.out));
     const auto t1 = std::chrono::steady_clock::now();
     worst_ns = std::max(worst_ns, std::chrono::duration<double, std::nano>(t1 - t0).count());
-    worst_work = std::max(worst_work, r.out.work_samples);
     if (r.controller.state() != wanted) {
       state.PauseTiming();
       r.reach(wanted);
@@ -81,7 +96,7 @@ void run_state(benchmark::State& state, ControllerState wanted) {
     }
   }
   state.counters["worst_tick_ns"] = worst_ns;
-  state.counters["worst_work_samples"] = double(worst_work);
+  state.counters["worst_background_unit_samples"] = double(worst_work);
   state.counters["controller_bytes"] = double(sizeof(Controller));
 }
 

@@ -235,7 +235,7 @@ struct Rig {
   hal::RobotPort* port = nullptr;
   hal::PeriodicPacer clock;
   std::unique_ptr<Controller> ctrl;
-  hal::ControlCycle cycle;  // the port's state, the controller's input and output of the current cycle
+  hal::ControlCycle cycle{hal::BackgroundSchedule::kBeforeEachTick};  // the cycle of the run (deterministic schedule)
   CoWorkerOutput cw_out;
   double t = 0;  // simulated time [s]
   bool commanding = false;  // the port has applied the controller's torque since the start-up

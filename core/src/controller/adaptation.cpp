@@ -1,23 +1,29 @@
 // Adapting: the repetition is complete; the finishing DMP keeps moving at the repetition's last nu while the
-// updates (30)-(32) and the re-encoding of the absolute DMP run in slices (Algorithm 1, lines 12-13). The new
-// skill is swapped in when the motion has settled (line 14), so the next repetition starts on it whole.
+// background does the updates (30)-(32) and the re-encoding of the absolute DMP (Algorithm 1, lines 12-13).
+// The tick swaps the new skill in when the background has finished and the motion has settled (line 14), so
+// the next repetition starts on it whole.
 #include <initializer_list>
 
 #include "steps.hpp"
 
 namespace coop::controller_step {
-namespace {
 
-/// One slice of the update and re-encoding: kBusy while work remains, kOk when the candidate is complete.
-Status adapt_slice(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
+Status start_update(const ControllerModel& m, ControllerData& d) noexcept {
+  LearningData& l = d.learning;
+  l.candidate = d.skill;
+  l.adapt_stage = LearningData::AdaptStage::kUpdate;
+  return l.update.begin(d.cooperation.sampler, d.skill.position_covariance, d.skill.orientation_covariance,
+                        m.params.zeta, m.params.track_orientation_variance);
+}
+
+Status update_unit(const ControllerModel& m, ControllerData& d, std::size_t max_samples, std::size_t& work) noexcept {
   using Stage = LearningData::AdaptStage;
   LearningData& l = d.learning;
-  const std::size_t budget = config::kEncodeSamplesPerSlice;
   switch (l.adapt_stage) {
     case Stage::kUpdate: {
       bool done = false;
       const std::size_t before = l.update.progress();
-      const Status s = l.update.step(m.cov_table, budget, done);
+      const Status s = l.update.step(m.cov_table, max_samples, done);
       work += l.update.progress() - before;
       if (!ok(s)) return s;
       if (!done) return Status::kBusy;
@@ -32,7 +38,7 @@ Status adapt_slice(const ControllerModel& m, ControllerData& d, std::size_t& wor
     }
     case Stage::kEncode: {
       const std::size_t before = l.encoder.samples_done();
-      const Status s = l.encoder.step(budget);
+      const Status s = l.encoder.step(max_samples);
       work += l.encoder.samples_done() - before;
       if (s == Status::kBusy || (ok(s) && !l.encoder.done())) return Status::kBusy;
       if (!ok(s)) return s;
@@ -40,21 +46,25 @@ Status adapt_slice(const ControllerModel& m, ControllerData& d, std::size_t& wor
       if (!ok(i)) return i;
       l.encoder.cancel();
       l.candidate.repetitions += 1;
-      l.adapt_stage = Stage::kSettle;
-      return Status::kBusy;
+      l.adapt_stage = Stage::kDone;
+      return Status::kOk;
     }
-    case Stage::kSettle:
     case Stage::kDone:
       return Status::kOk;
   }
   return Status::kOk;
 }
 
-/// Line 14: the motion has settled; swap the skill, keep the gains the motion ended with (no step).
-void finish_repetition(const ControllerModel& m, ControllerData& d) noexcept {
-  LearningData& l = d.learning;
-  if (!l.adapt_failed) d.skill = l.candidate;  // l = l + 1, swapped at the boundary
-  l.adapt_stage = LearningData::AdaptStage::kDone;
+namespace {
+
+/// Line 14: the motion has settled; swap the skill in (when the update succeeded), keep the gains the
+/// motion ended with (no step).
+void finish_repetition(const ControllerModel& m, ControllerData& d, Status outcome) noexcept {
+  if (ok(outcome)) {
+    d.skill = d.learning.candidate;  // l = l + 1, swapped at the boundary
+  } else {
+    d.last_error = outcome;  // the previous skill stays active
+  }
   for (TaskReference* r : {&d.reference.absolute, &d.reference.relative}) {
     r->v.setZero();
     r->a.setZero();
@@ -72,21 +82,11 @@ void finish_repetition(const ControllerModel& m, ControllerData& d) noexcept {
 
 }  // namespace
 
-bool step_adaptation(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
+bool step_adaptation(const ControllerModel& m, ControllerData& d) noexcept {
   if (!step_motion(m, d, d.cooperation.speed.nu)) return false;  // the repetition's last nu, held
-  LearningData& l = d.learning;
-  if (!l.adapt_failed) {
-    const Status a = adapt_slice(m, d, work);
-    if (a != Status::kBusy && !ok(a)) {
-      l.adapt_failed = true;  // the previous skill stays active
-      d.last_error = a;
-      l.encoder.cancel();
-      l.adapt_stage = LearningData::AdaptStage::kSettle;
-    }
-  }
-  if (l.adapt_stage == LearningData::AdaptStage::kSettle &&
-      d.running.absolute_out.v.norm() < m.params.settle_speed) {
-    finish_repetition(m, d);
+  const Status outcome = job_outcome(d);
+  if (outcome != Status::kBusy && d.running.absolute_out.v.norm() < m.params.settle_speed) {
+    finish_repetition(m, d, outcome);
   }
   return true;
 }

@@ -62,6 +62,11 @@ Status Controller::init(const BimanualModel& model, const ControllerParams& para
   reset(data_.cooperation.speed);
   initial_gains(model_, data_.gains);
   data_.learning.encoder.cancel();
+  data_.learning.posted.store(0, std::memory_order_relaxed);  // init runs while no background step does
+  data_.learning.finished.store(0, std::memory_order_relaxed);
+  data_.learning.idle.store(0, std::memory_order_release);
+  data_.learning.running = 0;
+  data_.learning.next_id = 0;
   data_.has_skill = false;
   data_.measured.valid = false;
   data_.last_error = Status::kOk;
@@ -76,6 +81,7 @@ Status Controller::start_demonstration() noexcept {
   if (!data_.initialised || !data_.measured.valid) return Status::kNotReady;
   if (data_.state != ControllerState::kIdle && data_.state != ControllerState::kReady) return Status::kWrongState;
   if (!data_.measured.arms_commanding) return Status::kNotReady;
+  if (job_in_flight(data_)) return Status::kBusy;  // a cancelled job may still read the demonstration
   DemonstrationData& demo = data_.demonstration;
   demo.absolute.clear();
   demo.relative.clear();
@@ -89,9 +95,7 @@ Status Controller::start_demonstration() noexcept {
 Status Controller::stop_demonstration() noexcept {
   if (data_.state != ControllerState::kDemonstrating) return Status::kWrongState;
   hold_here(model_, data_);
-  data_.learning.encode_stage = LearningData::EncodeStage::kAbsolute;
-  data_.learning.encoder.cancel();
-  data_.learning.candidate = data_.skill;
+  post_job(data_, LearningData::Job::kEncodeDemonstration);
   data_.state = ControllerState::kEncoding;
   return Status::kOk;
 }
@@ -99,6 +103,7 @@ Status Controller::stop_demonstration() noexcept {
 Status Controller::start_repetition() noexcept {
   if (data_.state != ControllerState::kReady) return Status::kWrongState;
   if (!data_.has_skill || !data_.measured.arms_commanding) return Status::kNotReady;
+  if (job_in_flight(data_)) return Status::kBusy;  // a cancelled job may still read the samples
   RunningSkill& r = data_.running;
   const TaskCoordinates& x = data_.measured.task;
   r.absolute = data_.skill.absolute;
@@ -113,7 +118,6 @@ Status Controller::start_repetition() noexcept {
   c.orientation_factor.setOnes();
   c.p_al_prev = x.p_a;
   c.t_prev = c.stiffness.frame.R_bp.col(2);
-  data_.learning.adapt_failed = false;
   data_.state = ControllerState::kCooperating;
   return Status::kOk;
 }
@@ -161,6 +165,7 @@ Status Controller::clear_fault() noexcept {
 
 Status Controller::reset_to_skill(const Skill& skill) noexcept {
   if (data_.state != ControllerState::kIdle && data_.state != ControllerState::kReady) return Status::kWrongState;
+  if (job_in_flight(data_)) return Status::kBusy;  // a cancelled job may still read the skill
   Status s = validate_dmp(skill.absolute);
   if (ok(s)) s = validate_dmp(skill.relative);
   if (ok(s) && (!skill.position_covariance.weights.allFinite() || !skill.orientation_covariance.weights.allFinite())) {
@@ -219,7 +224,6 @@ void apply_arm_links(const ControllerModel& m, ControllerData& d, const Controll
 }  // namespace
 
 Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexcept {
-  out.work_samples = 0;
   out.status = Status::kOk;
   if (!data_.initialised) {
     out.tau.setZero();
@@ -246,9 +250,9 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
     case ControllerState::kFaulted: run_law = false; break;
     case ControllerState::kReady: break;
     case ControllerState::kDemonstrating: run_law = step_demonstration(model_, data_); break;
-    case ControllerState::kEncoding: run_law = step_encoding(model_, data_, out.work_samples); break;
+    case ControllerState::kEncoding: run_law = step_encoding(model_, data_); break;
     case ControllerState::kCooperating: run_law = step_cooperation(model_, data_); break;
-    case ControllerState::kAdapting: run_law = step_adaptation(model_, data_, out.work_samples); break;
+    case ControllerState::kAdapting: run_law = step_adaptation(model_, data_); break;
     case ControllerState::kReturning: run_law = step_return(model_, data_); break;
   }
 
@@ -286,6 +290,7 @@ void Controller::fill_output(const ControlOutput& co, const ControllerInput& in,
   out.joint_limit_margin = joint_limit_margin(model_.model, in.q);
   out.reference = data_.reference;
   out.last_error = data_.last_error;
+  out.learning_pending = job_in_flight(data_);
 }
 
 }  // namespace coop

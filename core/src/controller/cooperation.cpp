@@ -60,14 +60,8 @@ bool step_cooperation(const ControllerModel& m, ControllerData& d) noexcept {
   sample.nu = a.nu;
   const Status added = c.sampler.add(sample);
   if (!ok(added)) d.last_error = added;
-  if (c.sampler.complete()) {  // x passed x_min: lines 12-13 in slices from the next tick on
-    LearningData& l = d.learning;
-    l.candidate = d.skill;
-    const Status b = l.update.begin(c.sampler, d.skill.position_covariance, d.skill.orientation_covariance, p.zeta,
-                                    p.track_orientation_variance);
-    l.adapt_failed = !ok(b);
-    if (!ok(b)) d.last_error = b;
-    l.adapt_stage = ok(b) ? LearningData::AdaptStage::kUpdate : LearningData::AdaptStage::kSettle;
+  if (c.sampler.complete()) {  // x passed x_min: lines 12-13 by the background from now on
+    post_job(d, LearningData::Job::kUpdateSkill);
     d.state = ControllerState::kAdapting;
   }
   return true;

@@ -1,15 +1,22 @@
-// Encoding: the demonstration becomes the first skill, two SS-DMPs fitted in slices of
-// config::kEncodeSamplesPerSlice samples (Algorithm 1, line 2). The arms hold meanwhile.
+// Encoding: the demonstration becomes the first skill, two SS-DMPs fitted (Algorithm 1, line 2) by the
+// background in units of at most max_samples samples; the tick holds the arms and swaps the skill in when
+// the background has finished.
 #include "steps.hpp"
 
 namespace coop::controller_step {
-namespace {
 
-/// One slice: kBusy while work remains, kOk when both DMPs are in the candidate.
-Status encode_slice(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
+void start_encoding(ControllerData& d) noexcept {
+  LearningData& l = d.learning;
+  l.candidate = d.skill;
+  l.encode_stage = LearningData::EncodeStage::kAbsolute;
+  l.encoder.cancel();
+}
+
+/// One unit: kBusy while work remains, kOk when both DMPs are in the candidate.
+Status encode_unit(const ControllerModel& m, ControllerData& d, std::size_t max_samples, std::size_t& work) noexcept {
   using Stage = LearningData::EncodeStage;
   LearningData& l = d.learning;
-  const std::size_t budget = config::kEncodeSamplesPerSlice;
+  const std::size_t budget = max_samples;
   const DemoBuffer& demo = (l.encode_stage == Stage::kAbsolute) ? d.demonstration.absolute : d.demonstration.relative;
   if (l.encoder.stage() == DmpEncoder::Stage::kIdle) {
     const Status b = l.encoder.begin(demo, m.params.dmp);
@@ -38,10 +45,8 @@ Status encode_slice(const ControllerModel& m, ControllerData& d, std::size_t& wo
   return Status::kOk;
 }
 
-}  // namespace
-
-bool step_encoding(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept {
-  const Status e = encode_slice(m, d, work);
+bool step_encoding(const ControllerModel& m, ControllerData& d) noexcept {
+  const Status e = job_outcome(d);
   if (ok(e)) {
     d.skill = d.learning.candidate;  // both DMPs fitted and valid: the next skill
     d.has_skill = true;
@@ -49,7 +54,6 @@ bool step_encoding(const ControllerModel& m, ControllerData& d, std::size_t& wor
     d.state = ControllerState::kReady;
   } else if (e != Status::kBusy) {
     d.last_error = e;  // the previous skill (if any) stays
-    d.learning.encoder.cancel();
     d.state = d.has_skill ? ControllerState::kReady : ControllerState::kIdle;
   }
   return true;

@@ -21,12 +21,12 @@ void hold_here(const ControllerModel& m, ControllerData& d) noexcept {
 
 void fault(ControllerData& d, Status why) noexcept {
   d.last_error = why;
-  d.learning.encoder.cancel();
+  cancel_job(d);
   d.state = ControllerState::kFaulted;
 }
 
 void stop_and_hold(const ControllerModel& m, ControllerData& d) noexcept {
-  d.learning.encoder.cancel();
+  cancel_job(d);
   hold_here(m, d);
   d.state = d.has_skill ? ControllerState::kReady : ControllerState::kIdle;
 }

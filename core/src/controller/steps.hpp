@@ -23,11 +23,29 @@ void stop_and_hold(const ControllerModel& m, ControllerData& d) noexcept;
 /// The law's reference from the DMPs' outputs of this tick.
 void reference_from_dmps(ControllerData& d) noexcept;
 
+// --- the learning handoff, tick side (learning.cpp; controller_data.hpp describes the protocol) ---
+/// Post a job for the background (the inputs it reads must be final before this call).
+void post_job(ControllerData& d, LearningData::Job job) noexcept;
+/// Cancel the posted job if it is still in flight.
+void cancel_job(ControllerData& d) noexcept;
+/// The background has not yet finished or dropped the posted job.
+[[nodiscard]] bool job_in_flight(const ControllerData& d) noexcept;
+/// kBusy while the posted job is in flight; then its result (kOk: `learning.candidate` is complete and valid).
+[[nodiscard]] Status job_outcome(const ControllerData& d) noexcept;
+
+// --- the learning units, background side ---
+void start_encoding(ControllerData& d) noexcept;                                     // encoding.cpp
+[[nodiscard]] Status encode_unit(const ControllerModel& m, ControllerData& d, std::size_t max_samples,
+                                 std::size_t& work) noexcept;                        // encoding.cpp
+[[nodiscard]] Status start_update(const ControllerModel& m, ControllerData& d) noexcept;  // adaptation.cpp
+[[nodiscard]] Status update_unit(const ControllerModel& m, ControllerData& d, std::size_t max_samples,
+                                 std::size_t& work) noexcept;                        // adaptation.cpp
+
 // --- per state; each returns false when the law must not run this tick (the fallback torque instead) ---
 bool step_demonstration(const ControllerModel& m, ControllerData& d) noexcept;               // demonstration.cpp
-bool step_encoding(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept;  // encoding.cpp
+bool step_encoding(const ControllerModel& m, ControllerData& d) noexcept;                     // encoding.cpp
 bool step_cooperation(const ControllerModel& m, ControllerData& d) noexcept;                  // cooperation.cpp
-bool step_adaptation(const ControllerModel& m, ControllerData& d, std::size_t& work) noexcept;  // adaptation.cpp
+bool step_adaptation(const ControllerModel& m, ControllerData& d) noexcept;                   // adaptation.cpp
 bool step_return(const ControllerModel& m, ControllerData& d) noexcept;                       // return.cpp
 
 // --- shared by Cooperating and Adapting (cooperation.cpp) ---

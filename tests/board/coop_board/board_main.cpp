@@ -3,9 +3,11 @@
 // static memory. Reports over semihosting:
 //   - the trace lines of the scenario (compared with the host by compare_host_board.sh),
 //   - per tick the executed instructions of Controller::tick (QEMU -icount shift=0: a SysTick count is 40
-//     instructions), as median / worst / worst position, separately for control ticks and for ticks that
-//     carry an encoding or re-encoding slice (ControllerOutput::work_samples > 0), checked against the
-//     budgets of the board's profile (coop/platform/profile.h); a checksum of every tick's count (identical runs give identical checksums),
+//     instructions), as median / worst / worst position, and apart from them the background units of the
+//     learning (Controller::background_step, one before each tick while learning is pending), checked
+//     against the budgets of the board's profile (coop/platform/profile.h); the learning's total
+//     instructions and its completion time after each job; a checksum of every count (identical runs give
+//     identical checksums),
 //   - the whole cycle (simulated robot and person included) against the 1 ms period, overruns,
 //   - the painted-stack high-water mark and the guard band.
 // Ends with "coop-board: PASS" and exit code 0, or FAIL and 1 (a fault exits with 128 + n).
@@ -78,6 +80,9 @@ std::uint32_t g_cycle_worst COOP_DTCM_BSS(coop_board_cycle_worst);
 std::uint32_t g_cycle_worst_tick COOP_DTCM_BSS(coop_board_cycle_worst_tick);
 std::uint32_t g_overruns COOP_DTCM_BSS(coop_board_overruns);
 std::uint32_t g_checksum COOP_DTCM_BSS(coop_board_checksum);
+bool g_job_active COOP_DTCM_BSS(coop_board_job_active);
+std::uint32_t g_job_start_tick COOP_DTCM_BSS(coop_board_job_start_tick);
+std::uint64_t g_job_counts COOP_DTCM_BSS(coop_board_job_counts);
 
 void fnv1a(std::uint32_t v) noexcept {
   if (g_checksum == 0) g_checksum = 2166136261u;
@@ -117,7 +122,7 @@ bool report(const TickStats& s, std::uint32_t budget_instructions) {
 int main() {
   g_control.name = "control tick";
   g_control.shift = 0;  // bins of 40 instructions up to 82k
-  g_encode.name = "re-encoding tick";
+  g_encode.name = "background unit";
   g_encode.shift = 3;   // bins of 320 instructions up to 655k
   Text<256> line;
   line << "coop-board: Algorithm 1 on the model plant with the scripted co-worker, 1 kHz SysTick loop, "
@@ -132,38 +137,50 @@ int main() {
     return 1;
   }
   bool running = true;
-  coop::ControllerState state_before = coop::ControllerState::kIdle;
   (void)coop_board_wait_next_period();  // align to the first period
   while (running) {
     const std::uint64_t t0 = coop_board_timer_now();
     sc.sense();
+    const bool pending = sc.controller().learning_pending();
     const std::uint64_t t1 = coop_board_timer_now();
+    const std::size_t work = sc.background();
+    const std::uint64_t tb = coop_board_timer_now();
     sc.control();
     const std::uint64_t t2 = coop_board_timer_now();
     const std::uint32_t tick = sc.ticks();
     running = sc.actuate();
     const std::uint64_t t3 = coop_board_timer_now();
 
-    const auto control = static_cast<std::uint32_t>(t2 - t1);
+    const auto control = static_cast<std::uint32_t>(t2 - tb);
     const coop::ControllerOutput& out = sc.output();
-    // A re-encoding tick: one that carried a slice of (re-)encoding work, or began in Encoding or Adapting
-    // (their last tick solves and swaps the new skill in without counting samples).
-    const bool reencoding = out.work_samples > 0 || state_before == coop::ControllerState::kEncoding ||
-                            state_before == coop::ControllerState::kAdapting;
-    state_before = out.state;
-    (reencoding ? g_encode : g_control).add(control, tick, out.state);
-    if (reencoding) {
-      line << "slice " << static_cast<unsigned long>(tick) << ' ' << coop::to_string(out.state) << " work "
-           << static_cast<unsigned long>(out.work_samples) << " instructions "
-           << static_cast<unsigned long>(control * kInstructionsPerCount) << '\n';
-      line.flush();
-    } else {
-      const auto st = static_cast<std::size_t>(out.state) % kStates;
-      ++g_state_ticks[st];
-      if (control > g_state_worst[st]) {
-        g_state_worst[st] = control;
-        g_state_worst_tick[st] = tick;
+    g_control.add(control, tick, out.state);
+    const auto st = static_cast<std::size_t>(out.state) % kStates;
+    ++g_state_ticks[st];
+    if (control > g_state_worst[st]) {
+      g_state_worst[st] = control;
+      g_state_worst_tick[st] = tick;
+    }
+    if (pending) {
+      const auto unit = static_cast<std::uint32_t>(tb - t1);
+      g_encode.add(unit, tick, out.state);
+      fnv1a(unit);
+      if (!g_job_active) {
+        g_job_active = true;
+        g_job_start_tick = tick;
+        g_job_counts = 0;
       }
+      g_job_counts += unit;
+      line << "unit " << static_cast<unsigned long>(tick) << ' ' << coop::to_string(out.state) << " work "
+           << static_cast<unsigned long>(work) << " instructions "
+           << static_cast<unsigned long>(unit * kInstructionsPerCount) << '\n';
+      line.flush();
+    }
+    if (g_job_active && !out.learning_pending) {
+      g_job_active = false;
+      line << "learning job done: " << static_cast<unsigned long>(tick + 1 - g_job_start_tick) << " units, "
+           << static_cast<unsigned long>(g_job_counts * kInstructionsPerCount) << " instructions, "
+           << static_cast<unsigned long>(tick + 1 - g_job_start_tick) << " ms after it was posted\n";
+      line.flush();
     }
     fnv1a(control);
     const auto cycle = static_cast<std::uint32_t>(t3 - t0);
@@ -183,6 +200,16 @@ int main() {
   bool ok = !sc.failed() && sc.finish();
   ok = report(g_control, COOP_PROFILE_CONTROL_TICK_BUDGET_INSTRUCTIONS) && ok;
   ok = report(g_encode, COOP_PROFILE_ENCODE_TICK_BUDGET_INSTRUCTIONS) && ok;
+  {
+    const std::uint32_t median = g_control.median() * kInstructionsPerCount;
+    const std::uint32_t worst = g_control.worst * kInstructionsPerCount;
+    line << "board control tick: median " << static_cast<unsigned long>(median) << ", worst "
+         << static_cast<unsigned long>(worst) << " instructions (worst/median ";
+    const std::uint64_t hundredths = median > 0 ? (std::uint64_t(worst) * 100u + median / 2) / median : 0;
+    line << static_cast<unsigned long>(hundredths / 100) << '.' << static_cast<unsigned long>((hundredths % 100) / 10)
+         << static_cast<unsigned long>(hundredths % 10) << ")\n";
+    line.flush();
+  }
   for (std::size_t st = 0; st < kStates; ++st) {
     if (g_state_ticks[st] == 0) continue;
     line << "timing control tick in " << coop::to_string(static_cast<coop::ControllerState>(st)) << ": ticks "

@@ -10,6 +10,7 @@ int main() {
   bool running = true;
   while (running) {
     sc.sense();
+    (void)sc.background();
     sc.control();
     running = sc.actuate();
   }

@@ -166,6 +166,12 @@ void Scenario::sense() noexcept {
   (void)plant_.set_plate_force(force);
 }
 
+std::size_t Scenario::background() noexcept {
+  std::size_t work = 0;
+  if (controller_.learning_pending()) (void)controller_.background_step(config::kEncodeSamplesPerSlice, work);
+  return work;
+}
+
 void Scenario::control() noexcept { (void)cycle_.control(controller_); }
 
 void Scenario::trace() noexcept {

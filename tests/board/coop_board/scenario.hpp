@@ -8,10 +8,14 @@
 //   idle 0.2 s -> kinesthetic demonstration guided by the co-worker (about 4 s) -> encoding (sliced)
 //   -> return to the start -> cooperative repetition 1 (co-worker repetition 0) with adaptation
 //   -> return -> repetition 2 -> skill saved to and reloaded from the skill store blob.
-// One cycle is split so the board can time only the controller's tick:
-//   sense()   port read, co-worker step, plate force            (the simulated robot and person)
-//   control() Controller::tick                                  (the firmware: what is timed)
-//   actuate() port write = plant step, the script's transitions  (the simulated robot)
+// One cycle is split so the board can time the controller's tick and its background work apart:
+//   sense()      port read, co-worker step, plate force            (the simulated robot and person)
+//   background() one unit of Controller::background_step while learning is pending (the firmware's
+//                background work: timed on its own)
+//   control()    Controller::tick                                  (the firmware's control: what is timed)
+//   actuate()    port write = plant step, the script's transitions  (the simulated robot)
+// background() before control() in every cycle is the deterministic schedule of coop-sim and the tests
+// (hal::BackgroundSchedule::kBeforeEachTick), so host and board compute the same run.
 #pragma once
 
 #include <cstddef>
@@ -45,6 +49,8 @@ class Scenario {
   [[nodiscard]] bool init(void (*probe)(const char* step) = nullptr) noexcept;
 
   void sense() noexcept;
+  /// One background unit; returns the samples it processed (0: nothing pending).
+  std::size_t background() noexcept;
   void control() noexcept;
   /// Returns false once the script is done (or failed).
   bool actuate() noexcept;

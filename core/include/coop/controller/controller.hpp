@@ -1,14 +1,14 @@
 // Algorithm 1 of the paper as a state machine: the whole cooperative controller for both arms.
 //
-//   Idle --start_demonstration--> Demonstrating --stop_demonstration--> Encoding --(slices done)--> Ready
-//   Ready --start_repetition--> Cooperating --(x < x_min)--> Adapting --(slices done, skill swapped)--> Ready
+//   Idle --start_demonstration--> Demonstrating --stop_demonstration--> Encoding --(background done)--> Ready
+//   Ready --start_repetition--> Cooperating --(x < x_min)--> Adapting --(background done, settled)--> Ready
 //   Ready --start_return--> Returning --(arrived)--> Ready
 //   any --(non-finite measurement, model or control failure)--> Faulted --clear_fault--> Idle | Ready
 //   Demonstrating/Cooperating/Returning --abort--> Idle (no demonstration) | Ready (nothing learned)
 //
 // Every call to tick() runs in bounded time: the model and the law of both arms, one DMP step per task
-// subspace, the stiffness and speed adaptation, one phase sample, and at most one slice of re-encoding
-// (config::kEncodeSamplesPerSlice samples or grid points). The controller object is large (demonstration
+// subspace, the stiffness and speed adaptation and one phase sample. The learning (encoding, the updates
+// and the re-encoding) runs outside the tick, in background_step(), in bounded units. The controller object is large (demonstration
 // buffers, phase grid, tables): give it static storage. docs/controller.md documents states and outputs.
 //
 // Inside, the Controller is a ControllerModel (constant after init) and a ControllerData (what ticks and
@@ -58,7 +58,7 @@ struct ControllerOutput {
   Scalar joint_limit_margin = 0.0;           ///< smallest distance of a joint to its limit [rad] (< 0: beyond)
   BimanualReference reference;               ///< desired absolute and relative motion
   TaskSpaceLog task;                         ///< measured task state and errors
-  std::size_t work_samples = 0;              ///< re-encoding samples/grid points processed this tick
+  bool learning_pending = false;             ///< a learning job is posted and not yet done by the background
   Status status = Status::kOk;               ///< the tick's status (kFallback etc.)
   Status last_error = Status::kOk;           ///< the last failure that changed the state
 };
@@ -69,7 +69,9 @@ class Controller {
   [[nodiscard]] Status init(const BimanualModel& model, const ControllerParams& params) noexcept;
 
   // --- the application's API (all refuse with kWrongState where the state machine forbids it) ----------
-  // The three start_* need the last tick's measurement with both arms applying the torque (kNotReady).
+  // The three start_* need the last tick's measurement with both arms applying the torque (kNotReady);
+  // start_demonstration, start_repetition and reset_to_skill also wait (kBusy) until the background has
+  // dropped a cancelled learning job.
   [[nodiscard]] Status start_demonstration() noexcept;  ///< Idle | Ready -> Demonstrating
   [[nodiscard]] Status stop_demonstration() noexcept;   ///< Demonstrating -> Encoding
   [[nodiscard]] Status start_repetition() noexcept;     ///< Ready -> Cooperating
@@ -78,6 +80,15 @@ class Controller {
   [[nodiscard]] Status clear_fault() noexcept;          ///< Faulted -> Ready (a skill exists) | Idle; kNotReady while an arm is stopped
   /// Idle | Ready: make `skill` the active skill (validated first; on error nothing changes).
   [[nodiscard]] Status reset_to_skill(const Skill& skill) noexcept;
+
+  /// The background's entry point (docs/controller.md "Learning outside the tick"): one unit of the
+  /// posted learning job, at most `max_samples` samples or grid points (`work` = how many it did). kBusy:
+  /// more work remains; kOk: nothing (more) to do. Call it from one context only, one that the tick may
+  /// preempt or run beside (the board's main loop, a lower-priority thread, or in simulation before each
+  /// tick); never from the tick's own context. Bounded time per call.
+  [[nodiscard]] Status background_step(std::size_t max_samples, std::size_t& work) noexcept;
+  /// A learning job is posted and the background has not yet finished or dropped it.
+  [[nodiscard]] bool learning_pending() const noexcept;
 
   /// One control period. Always writes a finite torque. Before the state's step, the arms' links decide:
   /// a stopped arm faults the controller (kArmStopped) from every state; an arm that does not apply the

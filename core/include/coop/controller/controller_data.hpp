@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 
@@ -82,17 +83,41 @@ struct CooperationData {
   Vec3 orientation_factor = Vec3::Ones();  ///< update_orientation_factor (track_orientation_variance)
 };
 
-/// Encoding after the demonstration, and the updates of lines 12-13 after a repetition, in slices.
+/// The learning work: encoding after the demonstration (line 2) and the updates of lines 12-13 after a
+/// repetition. The tick posts a job; Controller::background_step does it in bounded units outside the tick
+/// (the board's main loop, which the control interrupt preempts, or a lower-priority thread on the host) and
+/// hands the result back through `candidate`. The handoff (docs/controller.md "Learning outside the tick"):
+///  - the tick writes `posted` = (id << 2) | kind with release order, after everything the job reads;
+///  - the background reads `posted` with acquire order, owns `candidate`, the encoder and the update while it
+///    works, and stores `finished` (a result is in `candidate` and `result`) and then `idle` (nothing more for
+///    that id) with release order;
+///  - the tick reads `candidate` only when `finished` == `posted` (acquire), and changes what a job reads
+///    (the skill, the demonstration, the phase samples) only when `idle` == `posted`;
+///  - a cancel is a job of kind kNone: the background drops its work at the next unit.
+/// All three words are lock-free 32-bit atomics with plain loads and stores (no read-modify-write), so the
+/// handoff works between an interrupt and the code it preempts as well as between two threads.
 struct LearningData {
+  enum class Job : std::uint32_t { kNone = 0, kEncodeDemonstration = 1, kUpdateSkill = 2 };
   enum class EncodeStage : std::uint8_t { kAbsolute, kRelative, kDone };
-  enum class AdaptStage : std::uint8_t { kUpdate, kEncode, kSettle, kDone };
-  Skill candidate{};  ///< the skill being built; swapped in only when complete and valid
+  enum class AdaptStage : std::uint8_t { kUpdate, kEncode, kDone };
+  static constexpr std::uint32_t word(std::uint32_t id, Job job) noexcept { return (id << 2) | std::uint32_t(job); }
+  static constexpr Job kind(std::uint32_t word) noexcept { return Job(word & 3u); }
+
+  // written by the tick (and the application's calls)
+  std::atomic<std::uint32_t> posted{0};
+  std::uint32_t next_id = 0;  ///< the tick's job counter
+
+  // written by the background
+  std::atomic<std::uint32_t> finished{0};
+  std::atomic<std::uint32_t> idle{0};
+  Status result = Status::kOk;  ///< of the finished job
+  Skill candidate{};            ///< the skill being built; swapped in by the tick only when complete and valid
+  std::uint32_t running = 0;    ///< the posted word the background works on
   DmpEncoder encoder{};
   EncodeStage encode_stage = EncodeStage::kAbsolute;
   RepetitionUpdate update{};
   GridPhaseSource grid_source{};
   AdaptStage adapt_stage = AdaptStage::kDone;
-  bool adapt_failed = false;  ///< the update failed: the previous skill stays
 };
 
 /// The minimum-jerk move back to the skill's start.

@@ -13,8 +13,15 @@
 //   }
 //
 // or cycle.run(port, controller) for the three in a row. No heap, no exceptions, bounded time.
+//
+// The controller's learning runs outside its tick (Controller::background_step). Where it runs is the
+// cycle's schedule: BackgroundSchedule::kElsewhere (a real-time loop: a lower-priority thread or the board's
+// main loop calls background_step) or kBeforeEachTick (simulation and tests: one unit of at most
+// config::kEncodeSamplesPerSlice samples in every cycle, between read and the tick, so a run is
+// reproducible bit for bit whatever the machine does).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "coop/controller/controller.hpp"
@@ -38,14 +45,23 @@ struct CycleCounters {
   std::uint64_t write_refused = 0;     ///< write() refused the torque (anything but kOk, kSaturated, kNotReady)
   std::uint64_t not_applied = 0;       ///< write() returned kNotReady (the transport's start-up)
   std::uint64_t controller_faulted = 0;  ///< ticks that ended in ControllerState::kFaulted
+  std::uint64_t background_units = 0;    ///< background units run by control() (kBeforeEachTick)
+};
+
+enum class BackgroundSchedule : std::uint8_t {
+  kElsewhere,       ///< control() only ticks; the learning runs in another context
+  kBeforeEachTick,  ///< control() runs one background unit, then the tick (deterministic simulation)
 };
 
 class ControlCycle {
  public:
+  explicit ControlCycle(BackgroundSchedule schedule = BackgroundSchedule::kElsewhere) noexcept : schedule_(schedule) {}
+
   /// Opens the cycle: port.read() and the controller's input from the state. Returns read()'s status;
   /// on an error the state still carries the arms' statuses (kFault), so control() runs the policy.
   [[nodiscard]] Status read(RobotPort& port) noexcept;
-  /// The controller's tick on this cycle's input. Returns the tick's status.
+  /// The controller's tick on this cycle's input (after one background unit with kBeforeEachTick). Returns the
+  /// tick's status.
   [[nodiscard]] Status control(Controller& controller) noexcept;
   /// Closes the cycle with the tick's torque. Returns write()'s status (kSaturated is counted, not fatal).
   [[nodiscard]] Status write(RobotPort& port) noexcept;
@@ -57,9 +73,14 @@ class ControlCycle {
   [[nodiscard]] const ControllerOutput& output() const noexcept { return output_; }
   [[nodiscard]] const RobotCommand& command() const noexcept { return command_; }
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
+  /// Samples or grid points the background unit of this cycle processed (kBeforeEachTick).
+  [[nodiscard]] std::size_t background_work() const noexcept { return background_work_; }
+  [[nodiscard]] BackgroundSchedule schedule() const noexcept { return schedule_; }
   void reset_counters() noexcept { counters_ = CycleCounters{}; }
 
  private:
+  BackgroundSchedule schedule_;
+  std::size_t background_work_ = 0;
   RobotState state_{};
   ControllerInput input_{};
   ControllerOutput output_{};

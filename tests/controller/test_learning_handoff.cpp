@@ -1,0 +1,192 @@
+// The learning outside the tick (Controller::background_step, docs/controller.md "Learning outside the
+// tick"): the tick alone never learns; the deterministic schedule and a real background thread learn the
+// same skill bit for bit; cancels are clean and a new job cannot start on a half-dropped one. The threaded
+// tests also run in coop_test_learning_handoff_tsan, built with ThreadSanitizer, which fails on any data
+// race between the tick and the background.
+#include <CppUTest/TestHarness.h>
+
+#include <atomic>
+#include <cstring>
+#include <memory>
+#include <thread>
+
+#include "coop/adapt/skill_store.hpp"
+#include "coop/controller/controller.hpp"
+#include "plant.hpp"
+
+using namespace coop;
+
+namespace {
+
+struct Rig {
+  Controller controller;
+  test::ModelPlant plant;
+  ControllerOutput out;
+  Vec3 start = Vec3::Zero();
+  /// One tick; with `schedule` one background unit before it (the simulation's schedule).
+  void tick(const Vec3& F = Vec3::Zero(), bool schedule = false) {
+    if (schedule && controller.learning_pending()) {
+      std::size_t work = 0;
+      (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
+      CHECK(work <= config::kEncodeSamplesPerSlice);
+    }
+    ControllerInput in;
+    in.q = plant.q;
+    in.qd = plant.qd;
+    (void)controller.tick(in, out);
+    plant.step(out.tau, F);
+  }
+};
+
+Vec3 guide(const Rig& r, const Vec3& target) {
+  Vec3 F = 400.0 * (target - r.plant.x.p_a) - 40.0 * r.plant.v_a;
+  if (F.norm() > 60.0) F *= 60.0 / F.norm();
+  return F;
+}
+
+/// A rig after a 1.5 s demonstration 12 cm to the side, stopped: Encoding, the job posted.
+std::unique_ptr<Rig> demonstrated() {
+  std::unique_ptr<Rig> r(new Rig);
+  CHECK(ok(r->controller.init(r->plant.model, ControllerParams{})));
+  r->tick();
+  r->start = r->plant.x.p_a;
+  CHECK(ok(r->controller.start_demonstration()));
+  for (int i = 0; i < 1500; ++i) {
+    const double s = double(i) / 1499.0, u = s * s * s * (10 - 15 * s + 6 * s * s);
+    r->tick(guide(*r, r->start + Vec3(0, -0.12 * u, 0)));
+  }
+  for (int i = 0; i < 200; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.12, 0)));
+  CHECK(ok(r->controller.stop_demonstration()));
+  CHECK(r->controller.state() == ControllerState::kEncoding);
+  CHECK(r->controller.learning_pending());
+  return r;
+}
+
+/// The skill as its blob (bit-for-bit comparison).
+struct Blob {
+  std::uint8_t bytes[config::kSkillBlobCapacity];
+  std::size_t size = 0;
+};
+void blob_of(const Skill& s, Blob& b) { CHECK(ok(save_skill(s, b.bytes, sizeof b.bytes, b.size))); }
+
+/// Calls background_step in a loop on its own thread while it runs.
+class BackgroundThread {
+ public:
+  explicit BackgroundThread(Controller& c) : thread_([this, &c] {
+      while (!stop_.load(std::memory_order_acquire)) {
+        std::size_t work = 0;
+        if (c.background_step(config::kEncodeSamplesPerSlice, work) == Status::kBusy) {
+          units_.fetch_add(1, std::memory_order_relaxed);
+        } else {
+          std::this_thread::yield();
+        }
+      }
+    }) {}
+  ~BackgroundThread() {
+    stop_.store(true, std::memory_order_release);
+    thread_.join();
+  }
+  long units() const { return units_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::atomic<long> units_{0};
+  std::thread thread_;
+};
+
+}  // namespace
+
+TEST_GROUP(LearningHandoff){};
+
+TEST(LearningHandoff, TheTickAloneNeverLearns) {
+  auto r = demonstrated();
+  for (int i = 0; i < 3000; ++i) r->tick();  // 3 s of ticks, no background
+  CHECK(r->controller.state() == ControllerState::kEncoding);
+  CHECK(r->out.learning_pending);
+  CHECK_FALSE(r->controller.has_skill());
+  int ticks = 0;
+  for (; ticks < 20000 && r->controller.state() == ControllerState::kEncoding; ++ticks) r->tick(Vec3::Zero(), true);
+  CHECK(r->controller.state() == ControllerState::kReady);
+  CHECK(r->controller.has_skill());
+  CHECK_FALSE(r->controller.learning_pending());
+  CHECK(ticks > 10);  // spread over many units
+}
+
+TEST(LearningHandoff, CancelIsCleanAndNothingStartsOnAHalfDroppedJob) {
+  auto r = demonstrated();
+  Controller& c = r->controller;
+  for (int i = 0; i < 5; ++i) r->tick(Vec3::Zero(), true);  // the job is under way
+  CHECK(ok(c.abort()));
+  CHECK(c.state() == ControllerState::kIdle);
+  CHECK(c.learning_pending());  // the background has not seen the cancel yet
+  CHECK(c.start_demonstration() == Status::kBusy);
+  std::size_t work = 99;
+  CHECK(ok(c.background_step(config::kEncodeSamplesPerSlice, work)));  // drops the job
+  CHECK_EQUAL(0u, work);
+  CHECK_FALSE(c.learning_pending());
+  CHECK_FALSE(c.has_skill());
+  r->tick();
+  CHECK(ok(c.start_demonstration()));
+}
+
+TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
+  auto a = demonstrated();
+  for (int i = 0; i < 20000 && a->controller.state() == ControllerState::kEncoding; ++i) a->tick(Vec3::Zero(), true);
+  CHECK(a->controller.state() == ControllerState::kReady);
+  std::unique_ptr<Blob> expected(new Blob), got(new Blob);
+  blob_of(a->controller.skill(), *expected);
+
+  auto b = demonstrated();
+  {
+    BackgroundThread background(b->controller);
+    for (int i = 0; i < 2000000 && b->controller.state() == ControllerState::kEncoding; ++i) b->tick();
+    CHECK(b->controller.state() == ControllerState::kReady);
+    CHECK(background.units() > 10);
+    // A repetition with the background running beside the tick: Adapting ends with the updated skill.
+    Status s = Status::kBusy;
+    for (int i = 0; i < 1000 && s == Status::kBusy; ++i) s = b->controller.start_repetition();
+    CHECK(ok(s));
+    for (int i = 0; i < 2000000 && b->controller.state() != ControllerState::kReady; ++i) {
+      b->tick();
+      CHECK(b->controller.state() != ControllerState::kFaulted);
+    }
+    CHECK(b->controller.state() == ControllerState::kReady);
+  }
+  CHECK_EQUAL(1u, b->controller.skill().repetitions);
+  // The first skill, before the repetition, is the same bit for bit: re-encode it from b's demonstration.
+  auto c = demonstrated();
+  {
+    BackgroundThread background(c->controller);
+    for (int i = 0; i < 2000000 && c->controller.state() == ControllerState::kEncoding; ++i) c->tick();
+  }
+  blob_of(c->controller.skill(), *got);
+  CHECK_EQUAL(expected->size, got->size);
+  CHECK(std::memcmp(expected->bytes, got->bytes, expected->size) == 0);
+}
+
+// Aborts at many points of the job while the background thread works: an aborted encoding never publishes,
+// the next demonstration waits until the background has dropped the job, and the last encoding completes.
+TEST(LearningHandoff, AbortsWhileTheBackgroundWorksLeaveNoTrace) {
+  auto r = demonstrated();
+  Controller& c = r->controller;
+  BackgroundThread background(c);
+  for (int round = 0; round < 12; ++round) {
+    for (int i = 0; i < 5 * round && c.state() == ControllerState::kEncoding; ++i) r->tick();
+    const bool encoding = c.state() == ControllerState::kEncoding;
+    const bool had_skill = c.has_skill();
+    if (encoding) {
+      CHECK(ok(c.abort()));
+      CHECK_EQUAL(had_skill, c.has_skill());  // an aborted encoding never publishes
+    }
+    Status s = Status::kBusy;
+    for (int i = 0; i < 10000000 && s == Status::kBusy; ++i) s = c.start_demonstration();
+    CHECK(ok(s));
+    for (int i = 0; i < 1200; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.06 * i / 1200.0, 0)));
+    CHECK(ok(c.stop_demonstration()));
+  }
+  for (int i = 0; i < 2000000 && c.state() == ControllerState::kEncoding; ++i) r->tick();
+  CHECK(c.state() == ControllerState::kReady);
+  std::unique_ptr<Blob> b(new Blob);
+  blob_of(c.skill(), *b);  // finite and complete
+  CHECK(b->size == skill_blob_size());
+}
