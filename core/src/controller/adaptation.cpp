@@ -10,9 +10,10 @@ namespace coop::controller_step {
 
 Status start_update(const ControllerModel& m, ControllerData& d) noexcept {
   LearningData& l = d.learning;
-  l.candidate = d.skill;
+  const Skill& skill = active_skill(d);
+  candidate_skill(d) = skill;
   l.adapt_stage = LearningData::AdaptStage::kUpdate;
-  return l.update.begin(d.cooperation.sampler, d.skill.position_covariance, d.skill.orientation_covariance,
+  return l.update.begin(d.cooperation.sampler, skill.position_covariance, skill.orientation_covariance,
                         m.params.zeta, m.params.track_orientation_variance);
 }
 
@@ -27,7 +28,8 @@ Status update_unit(const ControllerModel& m, ControllerData& d, std::size_t max_
       work += l.update.progress() - before;
       if (!ok(s)) return s;
       if (!done) return Status::kBusy;
-      const Status f = l.update.finish(m.cov_fit, l.candidate.position_covariance, l.candidate.orientation_covariance);
+      Skill& candidate = candidate_skill(d);
+      const Status f = l.update.finish(m.cov_fit, candidate.position_covariance, candidate.orientation_covariance);
       if (!ok(f)) return f;
       l.grid_source.grid = &l.update.trajectory();
       l.encoder.cancel();
@@ -42,10 +44,11 @@ Status update_unit(const ControllerModel& m, ControllerData& d, std::size_t max_
       work += l.encoder.samples_done() - before;
       if (s == Status::kBusy || (ok(s) && !l.encoder.done())) return Status::kBusy;
       if (!ok(s)) return s;
-      const Status i = l.encoder.install(l.candidate.absolute);
+      Skill& candidate = candidate_skill(d);
+      const Status i = l.encoder.install(candidate.absolute);
       if (!ok(i)) return i;
       l.encoder.cancel();
-      l.candidate.repetitions += 1;
+      candidate.repetitions += 1;
       l.adapt_stage = Stage::kDone;
       return Status::kOk;
     }
@@ -61,7 +64,7 @@ namespace {
 /// motion ended with (no step).
 void finish_repetition(const ControllerModel& m, ControllerData& d, Status outcome) noexcept {
   if (ok(outcome)) {
-    d.skill = d.learning.candidate;  // l = l + 1, swapped at the boundary
+    publish_candidate(d);  // l = l + 1, swapped at the boundary
   } else {
     d.last_error = outcome;  // the previous skill stays active
   }

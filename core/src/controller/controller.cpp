@@ -68,6 +68,7 @@ Status Controller::init(const BimanualModel& model, const ControllerParams& para
   data_.learning.running = 0;
   data_.learning.next_id = 0;
   data_.has_skill = false;
+  data_.active = 0;
   data_.measured.valid = false;
   data_.last_error = Status::kOk;
   data_.state = ControllerState::kIdle;
@@ -106,8 +107,8 @@ Status Controller::start_repetition() noexcept {
   if (job_in_flight(data_)) return Status::kBusy;  // a cancelled job may still read the samples
   RunningSkill& r = data_.running;
   const TaskCoordinates& x = data_.measured.task;
-  r.absolute = data_.skill.absolute;
-  r.relative = data_.skill.relative;
+  r.absolute = active_skill(data_).absolute;
+  r.relative = active_skill(data_).relative;
   Status s = dmp_start_from(r.absolute, x.p_a, x.q_a, r.absolute_state);
   if (ok(s)) s = dmp_start_from(r.relative, x.p_r, x.q_r, r.relative_state);
   if (!ok(s)) return s;
@@ -126,7 +127,7 @@ Status Controller::start_return() noexcept {
   if (data_.state != ControllerState::kReady) return Status::kWrongState;
   if (!data_.has_skill || !data_.measured.arms_commanding) return Status::kNotReady;
   ReturnData& r = data_.ret;
-  const Skill& skill = data_.skill;
+  const Skill& skill = active_skill(data_);
   r.from = data_.reference;
   r.from.absolute.p = data_.measured.task.p_a;
   r.from.absolute.q = data_.measured.task.q_a;
@@ -172,7 +173,7 @@ Status Controller::reset_to_skill(const Skill& skill) noexcept {
     s = Status::kNonFinite;
   }
   if (!ok(s)) return s;
-  data_.skill = skill;
+  active_skill(data_) = skill;
   data_.has_skill = true;
   if (data_.measured.valid) hold_here(model_, data_);
   data_.state = ControllerState::kReady;
@@ -279,7 +280,7 @@ void Controller::fill_output(const ControlOutput& co, const ControllerInput& in,
   out.tau = co.tau;
   out.task = co.task;
   out.state = data_.state;
-  out.repetition = data_.skill.repetitions + 1;
+  out.repetition = active_skill(data_).repetitions + 1;
   out.x = moving ? data_.running.absolute_out.x : data_.running.absolute_state.x;
   out.nu = data_.running.absolute_out.nu;
   out.v_a = k.v_a;

@@ -18,7 +18,7 @@ bool step_motion(const ControllerModel& m, ControllerData& d, Scalar nu) noexcep
   }
   const DmpOutput& a = d.running.absolute_out;
   // lines 8-9: path frame, speed, K_ap and D_ap from the learned covariance at this phase
-  const Mat3 Sigma = d.skill.position_covariance.at(m.cov_basis, a.x);
+  const Mat3 Sigma = active_skill(d).position_covariance.at(m.cov_basis, a.x);
   if (!ok(update_stiffness(c.stiffness, p.stiffness, a.v, a.a, Sigma, dt))) {
     fault(d, Status::kNonFinite);
     return false;
@@ -26,7 +26,7 @@ bool step_motion(const ControllerModel& m, ControllerData& d, Scalar nu) noexcep
   d.gains.K_ap = c.stiffness.K_ap;
   d.gains.D_ap = c.stiffness.D_ap;
   if (p.track_orientation_variance) {
-    const Mat3 Sigma_o = d.skill.orientation_covariance.at(m.cov_basis, a.x);
+    const Mat3 Sigma_o = active_skill(d).orientation_covariance.at(m.cov_basis, a.x);
     update_orientation_factor(c.orientation_factor, p.orientation_stiffness, Sigma_o, c.stiffness.rho, dt);
     d.gains.K_aq = p.gains.K_aq.cwiseProduct(c.orientation_factor);
     d.gains.D_aq = Scalar(2) * d.gains.K_aq.cwiseSqrt();  // (37)

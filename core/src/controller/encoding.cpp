@@ -7,7 +7,7 @@ namespace coop::controller_step {
 
 void start_encoding(ControllerData& d) noexcept {
   LearningData& l = d.learning;
-  l.candidate = d.skill;
+  candidate_skill(d) = active_skill(d);
   l.encode_stage = LearningData::EncodeStage::kAbsolute;
   l.encoder.cancel();
 }
@@ -29,18 +29,19 @@ Status encode_unit(const ControllerModel& m, ControllerData& d, std::size_t max_
   if (!ok(s)) return s;
   if (!l.encoder.done()) return Status::kBusy;
   if (l.encode_stage == Stage::kAbsolute) {
-    const Status i = l.encoder.install(l.candidate.absolute);
+    const Status i = l.encoder.install(candidate_skill(d).absolute);
     if (!ok(i)) return i;
     l.encoder.cancel();
     l.encode_stage = Stage::kRelative;
     return Status::kBusy;
   }
-  const Status i = l.encoder.install(l.candidate.relative);
+  Skill& candidate = candidate_skill(d);
+  const Status i = l.encoder.install(candidate.relative);
   if (!ok(i)) return i;
   l.encoder.cancel();
-  l.candidate.position_covariance.set_constant(m.params.stiffness.s0);  // Algorithm 1, line 2
-  l.candidate.orientation_covariance.set_constant(m.params.orientation_stiffness.s0);
-  l.candidate.repetitions = 0;
+  candidate.position_covariance.set_constant(m.params.stiffness.s0);  // Algorithm 1, line 2
+  candidate.orientation_covariance.set_constant(m.params.orientation_stiffness.s0);
+  candidate.repetitions = 0;
   l.encode_stage = Stage::kDone;
   return Status::kOk;
 }
@@ -48,7 +49,7 @@ Status encode_unit(const ControllerModel& m, ControllerData& d, std::size_t max_
 bool step_encoding(const ControllerModel& m, ControllerData& d) noexcept {
   const Status e = job_outcome(d);
   if (ok(e)) {
-    d.skill = d.learning.candidate;  // both DMPs fitted and valid: the next skill
+    publish_candidate(d);  // both DMPs fitted and valid: the next skill
     d.has_skill = true;
     hold_here(m, d);
     d.state = ControllerState::kReady;

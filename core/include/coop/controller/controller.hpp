@@ -98,8 +98,8 @@ class Controller {
 
   [[nodiscard]] ControllerState state() const noexcept { return data_.state; }
   [[nodiscard]] bool has_skill() const noexcept { return data_.has_skill; }
-  [[nodiscard]] const Skill& skill() const noexcept { return data_.skill; }
-  [[nodiscard]] std::uint32_t repetition() const noexcept { return data_.skill.repetitions + 1; }
+  [[nodiscard]] const Skill& skill() const noexcept { return active_skill(data_); }
+  [[nodiscard]] std::uint32_t repetition() const noexcept { return active_skill(data_).repetitions + 1; }
   [[nodiscard]] const ControllerParams& params() const noexcept { return model_.params; }
   [[nodiscard]] const BimanualModel& model() const noexcept { return model_.model; }
   [[nodiscard]] const PhaseSampler& sampler() const noexcept { return data_.cooperation.sampler; }

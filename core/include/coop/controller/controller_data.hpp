@@ -86,12 +86,12 @@ struct CooperationData {
 /// The learning work: encoding after the demonstration (line 2) and the updates of lines 12-13 after a
 /// repetition. The tick posts a job; Controller::background_step does it in bounded units outside the tick
 /// (the board's main loop, which the control interrupt preempts, or a lower-priority thread on the host) and
-/// hands the result back through `candidate`. The handoff (docs/controller.md "Learning outside the tick"):
+/// hands the result back through the candidate skill (ControllerData::skills). The handoff (docs/controller.md "Learning outside the tick"):
 ///  - the tick writes `posted` = (id << 2) | kind with release order, after everything the job reads;
-///  - the background reads `posted` with acquire order, owns `candidate`, the encoder and the update while it
-///    works, and stores `finished` (a result is in `candidate` and `result`) and then `idle` (nothing more for
+///  - the background reads `posted` with acquire order, owns the candidate skill, the encoder and the update while it
+///    works, and stores `finished` (a result is in the candidate and `result`) and then `idle` (nothing more for
 ///    that id) with release order;
-///  - the tick reads `candidate` only when `finished` == `posted` (acquire), and changes what a job reads
+///  - the tick publishes the candidate (flips `active`) only when `finished` == `posted` (acquire), and changes what a job reads
 ///    (the skill, the demonstration, the phase samples) only when `idle` == `posted`;
 ///  - a cancel is a job of kind kNone: the background drops its work at the next unit.
 /// All three words are lock-free 32-bit atomics with plain loads and stores (no read-modify-write), so the
@@ -111,7 +111,6 @@ struct LearningData {
   std::atomic<std::uint32_t> finished{0};
   std::atomic<std::uint32_t> idle{0};
   Status result = Status::kOk;  ///< of the finished job
-  Skill candidate{};            ///< the skill being built; swapped in by the tick only when complete and valid
   std::uint32_t running = 0;    ///< the posted word the background works on
   DmpEncoder encoder{};
   EncodeStage encode_stage = EncodeStage::kAbsolute;
@@ -135,7 +134,10 @@ struct ControllerData {
   ControlData control{};
   MeasuredState measured{};
 
-  Skill skill{};  ///< the active skill
+  /// The double buffer of skills: skills[active] is the active one, skills[active ^ 1] the candidate the
+  /// background builds; the tick publishes a complete, valid candidate by flipping `active` (no copy).
+  std::array<Skill, 2> skills{};
+  std::uint8_t active = 0;
   bool has_skill = false;
   RunningSkill running{};
 
@@ -147,5 +149,11 @@ struct ControllerData {
   BimanualReference reference{};  ///< what the law tracks this tick
   ImpedanceGains gains{};         ///< with which gains
 };
+
+[[nodiscard]] inline const Skill& active_skill(const ControllerData& d) noexcept { return d.skills[d.active & 1u]; }
+[[nodiscard]] inline Skill& active_skill(ControllerData& d) noexcept { return d.skills[d.active & 1u]; }
+[[nodiscard]] inline Skill& candidate_skill(ControllerData& d) noexcept { return d.skills[(d.active & 1u) ^ 1u]; }
+/// The tick, once the background has finished the candidate: it becomes the active skill.
+inline void publish_candidate(ControllerData& d) noexcept { d.active = std::uint8_t((d.active & 1u) ^ 1u); }
 
 }  // namespace coop
