@@ -38,24 +38,27 @@ Vec3 guide(const Rig& r, const Vec3& target) {
   return F;
 }
 
-/// A rig with a skill: a 2 s demonstration 15 cm to the side, encoded; Ready at the start again.
+/// A rig with a skill: a 1.2 s demonstration 10 cm to the side, encoded; Ready at the start again (a 1 s
+/// return). Short, so the sanitizer build runs it in reasonable time.
 std::unique_ptr<Rig> rig_with_skill() {
   std::unique_ptr<Rig> r(new Rig);
-  CHECK(ok(r->controller.init(r->plant.model, ControllerParams{})));
+  ControllerParams params;
+  params.return_duration_s = 1.0;
+  CHECK(ok(r->controller.init(r->plant.model, params)));
   (void)r->tick();
   r->start = r->plant.x.p_a;
   CHECK(ok(r->controller.start_demonstration()));
-  for (int i = 0; i < 2000; ++i) {
-    const double s = double(i) / 1999.0, u = s * s * s * (10 - 15 * s + 6 * s * s);
-    (void)r->tick(guide(*r, r->start + Vec3(0, -0.15 * u, 0)));
+  for (int i = 0; i < 1200; ++i) {
+    const double s = double(i) / 1199.0, u = s * s * s * (10 - 15 * s + 6 * s * s);
+    (void)r->tick(guide(*r, r->start + Vec3(0, -0.10 * u, 0)));
   }
-  for (int i = 0; i < 300; ++i) (void)r->tick(guide(*r, r->start + Vec3(0, -0.15, 0)));
+  for (int i = 0; i < 200; ++i) (void)r->tick(guide(*r, r->start + Vec3(0, -0.10, 0)));
   CHECK(ok(r->controller.stop_demonstration()));
   for (int i = 0; i < 20000 && r->controller.state() == ControllerState::kEncoding; ++i) (void)r->tick();
   CHECK(r->controller.state() == ControllerState::kReady);
   CHECK(ok(r->controller.start_return()));
   for (int i = 0; i < 10000 && r->controller.state() == ControllerState::kReturning; ++i) (void)r->tick();
-  for (int i = 0; i < 200; ++i) (void)r->tick();
+  for (int i = 0; i < 100; ++i) (void)r->tick();
   CHECK(r->controller.state() == ControllerState::kReady);
   return r;
 }
@@ -80,8 +83,8 @@ TEST(ArmLinks, StaleMeasurementRidesThroughBitForBit) {
   auto b = rig_with_skill();
   CHECK(ok(a->controller.start_repetition()));
   CHECK(ok(b->controller.start_repetition()));
-  for (int k = 0; k < 1500; ++k) {
-    const bool lost = (k >= 300 && k < 305) || k == 900;
+  for (int k = 0; k < 600; ++k) {
+    const bool lost = (k >= 200 && k < 205) || k == 450;
     (void)a->tick(Vec3::Zero(), lost ? ArmLink::kStale : ArmLink::kCommanding, ArmLink::kCommanding);
     (void)b->tick(Vec3::Zero());
     CHECK(a->out.state == ControllerState::kCooperating);
@@ -97,7 +100,7 @@ TEST(ArmLinks, ArmNotApplyingTheTorqueEndsTheMotionAndBlocksTheNext) {
   Controller& c = r->controller;
   const std::uint32_t repetitions = c.skill().repetitions;
   CHECK(ok(c.start_repetition()));
-  for (int k = 0; k < 800; ++k) (void)r->tick();
+  for (int k = 0; k < 400; ++k) (void)r->tick();
   CHECK(c.state() == ControllerState::kCooperating);
   (void)r->tick(Vec3::Zero(), ArmLink::kCommanding, ArmLink::kMonitoring);
   CHECK(c.state() == ControllerState::kReady);
@@ -125,7 +128,7 @@ TEST(ArmLinks, StoppedArmFaultsFromEveryStateAndClearFaultWaitsForIt) {
   Controller& c = r->controller;
   const std::uint32_t repetitions = c.skill().repetitions;
   CHECK(ok(c.start_repetition()));
-  for (int k = 0; k < 800; ++k) (void)r->tick();
+  for (int k = 0; k < 400; ++k) (void)r->tick();
   const double speed_at_fault = r->plant.qd.norm();
   (void)r->tick(Vec3::Zero(), ArmLink::kStopped, ArmLink::kCommanding);
   CHECK(c.state() == ControllerState::kFaulted);

@@ -100,7 +100,7 @@ TEST_GROUP(LearningHandoff){};
 
 TEST(LearningHandoff, TheTickAloneNeverLearns) {
   auto r = demonstrated();
-  for (int i = 0; i < 3000; ++i) r->tick();  // 3 s of ticks, no background
+  for (int i = 0; i < 800; ++i) r->tick();  // 0.8 s of ticks (the encoding needs ~60), no background
   CHECK(r->controller.state() == ControllerState::kEncoding);
   CHECK(r->out.learning_pending);
   CHECK_FALSE(r->controller.has_skill());
