@@ -1,7 +1,7 @@
 /* The cycle timer of the board (coop/platform/board.h): SysTick on the processor clock, one interrupt per
- * control period. The interrupt only counts periods; the control loop runs in thread mode after
- * coop_board_wait_next_period() returns, so a long tick is never preempted by its own timer and the
- * measurement of a tick does not include interrupt entry.
+ * control period. The interrupt counts periods and runs the period handler when one is set (a firmware
+ * whose control runs in the interrupt); without one, the control loop runs in thread mode after
+ * coop_board_wait_next_period() returns.
  * ARMv7-M ARM B3.3: SYST_CSR 0xE000E010 (ENABLE bit 0, TICKINT bit 1, CLKSOURCE bit 2 = processor clock),
  * SYST_RVR 0xE000E014 (24-bit reload), SYST_CVR 0xE000E018 (current, counts down); ICSR 0xE000ED04
  * (PENDSTSET bit 26). */
@@ -20,7 +20,17 @@ static uint32_t g_reload COOP_DTCM_BSS(coop_timer_reload);
 static uint32_t g_last_period COOP_DTCM_BSS(coop_timer_last);
 static uint64_t g_last_now COOP_DTCM_BSS(coop_timer_last_now);
 
-COOP_ITCM_CODE void SysTick_Handler(void) { g_periods = g_periods + 1u; }
+static void (*volatile g_handler)(void) COOP_DTCM_BSS(coop_timer_handler);
+
+COOP_ITCM_CODE void SysTick_Handler(void) {
+  g_periods = g_periods + 1u;
+  void (*const handler)(void) = g_handler;
+  if (handler != 0) handler();
+}
+
+void coop_board_set_period_handler(void (*handler)(void)) { g_handler = handler; }
+
+void coop_board_idle(void) { __asm volatile("wfi" ::: "memory"); }
 
 int coop_board_timer_start(uint32_t rate_hz) {
   if (rate_hz == 0) return -1;

@@ -60,6 +60,17 @@ target_compile_definitions(coop-board PRIVATE EIGEN_NO_MALLOC)
 # overrun of the budget instead of faulting): the rest of the 512 KiB goes to static data.
 target_link_options(coop-board PRIVATE -Wl,--defsym=COOP_STACK_SIZE=24576)
 
+# coop-board-firmware: the same scenario as firmware runs it: the control cycle in the SysTick interrupt,
+# the learning (Controller::background_step) in thread mode in the time the interrupt leaves, wfi when idle.
+# Its timing is deterministic under QEMU's icount (two runs, identical counts); its run differs from the
+# host's schedule (the background gets more than one unit per period), so it is not compared with the host.
+coop_add_board_image(coop-board-firmware
+  SOURCES coop_board/board_main.cpp coop_board/scenario.cpp
+  LIBS coop::hal_sim coop::core)
+target_compile_options(coop-board-firmware PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(coop-board-firmware PRIVATE EIGEN_NO_MALLOC COOP_BOARD_CONTROL_IN_INTERRUPT)
+target_link_options(coop-board-firmware PRIVATE -Wl,--defsym=COOP_STACK_SIZE=24576)
+
 add_test(NAME coop_board_coop_image_audit
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/audit/audit.sh --image ${CMAKE_NM} $<TARGET_FILE:coop-board>)
 set_tests_properties(coop_board_coop_image_audit PROPERTIES TIMEOUT 60 LABELS "board;audit")
@@ -79,6 +90,18 @@ if(COOP_BOARD_MEMORY_MAP STREQUAL "mps2_an500")
   add_test(NAME coop_board_memory
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_report.sh ${coop_board_memory_args} ${coop_board_out}/run1.txt)
   set_tests_properties(coop_board_memory PROPERTIES TIMEOUT 60 LABELS board FIXTURES_REQUIRED coop_board_run)
+
+  set(coop_board_firmware_out ${CMAKE_CURRENT_BINARY_DIR}/coop-board-firmware-run)
+  add_test(NAME coop_board_firmware_timing
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_timing.sh ${COOP_QEMU_SYSTEM_ARM}
+            $<TARGET_FILE:coop-board-firmware> ${coop_board_firmware_out})
+  set_tests_properties(coop_board_firmware_timing PROPERTIES TIMEOUT 900 LABELS board
+    FIXTURES_SETUP coop_board_firmware_run)
+  add_test(NAME coop_board_firmware_memory
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_report.sh ${CMAKE_SIZE} ${CMAKE_NM} $<TARGET_FILE:coop-board-firmware>
+            $<TARGET_FILE_DIR:coop-board-firmware>/coop-board-firmware.map ${coop_board_firmware_out}/run1.txt)
+  set_tests_properties(coop_board_firmware_memory PROPERTIES TIMEOUT 60 LABELS board
+    FIXTURES_REQUIRED coop_board_firmware_run)
 
   # The same scenario on the host (same sources, the host compiler; an ExternalProject of this build).
   include(ExternalProject)

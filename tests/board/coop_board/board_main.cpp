@@ -80,15 +80,17 @@ std::uint32_t g_cycle_worst COOP_DTCM_BSS(coop_board_cycle_worst);
 std::uint32_t g_cycle_worst_tick COOP_DTCM_BSS(coop_board_cycle_worst_tick);
 std::uint32_t g_overruns COOP_DTCM_BSS(coop_board_overruns);
 std::uint32_t g_checksum COOP_DTCM_BSS(coop_board_checksum);
+std::uint32_t g_unit_checksum COOP_DTCM_BSS(coop_board_unit_checksum);
 bool g_job_active COOP_DTCM_BSS(coop_board_job_active);
 std::uint32_t g_job_start_tick COOP_DTCM_BSS(coop_board_job_start_tick);
 std::uint64_t g_job_counts COOP_DTCM_BSS(coop_board_job_counts);
+std::uint32_t g_job_units_before COOP_DTCM_BSS(coop_board_job_units_before);
 
-void fnv1a(std::uint32_t v) noexcept {
-  if (g_checksum == 0) g_checksum = 2166136261u;
+void fnv1a(std::uint32_t& sum, std::uint32_t v) noexcept {
+  if (sum == 0) sum = 2166136261u;
   for (int i = 0; i < 4; ++i) {
-    g_checksum ^= (v >> (8 * i)) & 0xFFu;
-    g_checksum *= 16777619u;
+    sum ^= (v >> (8 * i)) & 0xFFu;
+    sum *= 16777619u;
   }
 }
 
@@ -117,6 +119,137 @@ bool report(const TickStats& s, std::uint32_t budget_instructions) {
   return ok;
 }
 
+/// One control tick's count into the statistics (all classes, the checksum).
+void record_tick(std::uint32_t control, std::uint32_t tick, const coop::ControllerOutput& out) noexcept {
+  g_control.add(control, tick, out.state);
+  const auto st = static_cast<std::size_t>(out.state) % kStates;
+  ++g_state_ticks[st];
+  if (control > g_state_worst[st]) {
+    g_state_worst[st] = control;
+    g_state_worst_tick[st] = tick;
+  }
+  fnv1a(g_checksum, control);
+}
+
+/// One background unit's count (net of any interrupt inside it) into its statistics and the job's sum.
+void record_unit(std::uint32_t unit, std::uint32_t tick, const coop::ControllerOutput& out) noexcept {
+  g_encode.add(unit, tick, out.state);
+  fnv1a(g_unit_checksum, unit);  // its own sum: the ticks' may be updated by an interrupt meanwhile
+  if (!g_job_active) {
+    g_job_active = true;
+    g_job_start_tick = tick;
+    g_job_counts = 0;
+  }
+  g_job_counts += unit;
+}
+
+/// The job ended (learning no longer pending): one line with its units, instructions and completion time.
+void report_job_if_done(std::uint32_t tick, bool pending) noexcept {
+  if (!g_job_active || pending) return;
+  g_job_active = false;
+  Text<192> line;
+  line << "learning job done: " << static_cast<unsigned long>(g_encode.n - g_job_units_before) << " units, "
+       << static_cast<unsigned long>(g_job_counts * kInstructionsPerCount) << " instructions, "
+       << static_cast<unsigned long>(tick + 1 - g_job_start_tick) << " ms after its first unit\n";
+  line.flush();
+  g_job_units_before = g_encode.n;
+}
+
+void track_cycle(std::uint32_t cycle, std::uint32_t tick) noexcept {
+  if (cycle > g_cycle_worst) {
+    g_cycle_worst = cycle;
+    g_cycle_worst_tick = tick;
+  }
+}
+
+#ifndef COOP_BOARD_CONTROL_IN_INTERRUPT
+/// The simulation's deterministic schedule in thread mode: every period one background unit (while
+/// learning is pending) and then the tick, one after the other; the same run as the host's.
+void run_in_thread_mode(coop::board::Scenario& sc) noexcept {
+  Text<256> line;
+  bool running = true;
+  (void)coop_board_wait_next_period();  // align to the first period
+  while (running) {
+    const std::uint64_t t0 = coop_board_timer_now();
+    sc.sense();
+    const bool pending = sc.controller().learning_pending();
+    const std::uint64_t t1 = coop_board_timer_now();
+    const std::size_t work = sc.background();
+    const std::uint64_t tb = coop_board_timer_now();
+    sc.control();
+    const std::uint64_t t2 = coop_board_timer_now();
+    const std::uint32_t tick = sc.ticks();
+    running = sc.actuate();
+    const std::uint64_t t3 = coop_board_timer_now();
+    const coop::ControllerOutput& out = sc.output();
+    record_tick(static_cast<std::uint32_t>(t2 - tb), tick, out);
+    if (pending) {
+      const auto unit = static_cast<std::uint32_t>(tb - t1);
+      record_unit(unit, tick, out);
+      line << "unit " << static_cast<unsigned long>(tick) << ' ' << coop::to_string(out.state) << " work "
+           << static_cast<unsigned long>(work) << " instructions "
+           << static_cast<unsigned long>(unit * kInstructionsPerCount) << '\n';
+      line.flush();
+    }
+    report_job_if_done(tick, out.learning_pending);
+    track_cycle(static_cast<std::uint32_t>(t3 - t0), tick);
+    if (running) {
+      const std::uint32_t began = coop_board_wait_next_period();
+      if (began > 1) g_overruns += began - 1;
+    }
+  }
+}
+#else
+/// Firmware: the control cycle runs in the SysTick interrupt, the learning in thread mode in the time the
+/// interrupt leaves, wfi when there is nothing to do.
+coop::board::Scenario* g_scenario = nullptr;
+volatile bool g_running COOP_DTCM_BSS(coop_board_running);
+volatile std::uint32_t g_interrupt_counts COOP_DTCM_BSS(coop_board_interrupt_counts);  // counts spent in it
+std::uint32_t g_last_period COOP_DTCM_BSS(coop_board_last_period);
+
+COOP_ITCM_CODE void control_cycle_interrupt() {
+  if (!g_running) return;
+  coop::board::Scenario& sc = *g_scenario;
+  const std::uint32_t period = coop_board_timer_periods();
+  if (period - g_last_period > 1u) g_overruns += period - g_last_period - 1u;
+  g_last_period = period;
+  const std::uint64_t t0 = coop_board_timer_now();
+  sc.sense();
+  const std::uint64_t t1 = coop_board_timer_now();
+  sc.control();
+  const std::uint64_t t2 = coop_board_timer_now();
+  const std::uint32_t tick = sc.ticks();
+  const bool more = sc.actuate();
+  const std::uint64_t t3 = coop_board_timer_now();
+  record_tick(static_cast<std::uint32_t>(t2 - t1), tick, sc.output());
+  track_cycle(static_cast<std::uint32_t>(t3 - t0), tick);
+  g_interrupt_counts = g_interrupt_counts + static_cast<std::uint32_t>(coop_board_timer_now() - t0);
+  if (!more) g_running = false;
+}
+
+void run_control_in_interrupt(coop::board::Scenario& sc) noexcept {
+  g_scenario = &sc;
+  g_last_period = coop_board_timer_periods();
+  g_running = true;
+  coop_board_set_period_handler(control_cycle_interrupt);
+  while (g_running) {
+    if (!sc.controller().learning_pending()) {
+      report_job_if_done(sc.ticks(), false);
+      coop_board_idle();
+      continue;
+    }
+    const std::uint32_t in_interrupt_before = g_interrupt_counts;
+    const std::uint64_t t0 = coop_board_timer_now();
+    (void)sc.background();
+    const std::uint64_t t1 = coop_board_timer_now();
+    const std::uint32_t preempted = g_interrupt_counts - in_interrupt_before;
+    record_unit(static_cast<std::uint32_t>(t1 - t0) - preempted, sc.ticks(), sc.output());
+  }
+  coop_board_set_period_handler(nullptr);
+  report_job_if_done(sc.ticks(), false);
+}
+#endif
+
 }  // namespace
 
 int main() {
@@ -136,63 +269,11 @@ int main() {
     coop_platform_write("coop-board: FAIL: timer\n");
     return 1;
   }
-  bool running = true;
-  (void)coop_board_wait_next_period();  // align to the first period
-  while (running) {
-    const std::uint64_t t0 = coop_board_timer_now();
-    sc.sense();
-    const bool pending = sc.controller().learning_pending();
-    const std::uint64_t t1 = coop_board_timer_now();
-    const std::size_t work = sc.background();
-    const std::uint64_t tb = coop_board_timer_now();
-    sc.control();
-    const std::uint64_t t2 = coop_board_timer_now();
-    const std::uint32_t tick = sc.ticks();
-    running = sc.actuate();
-    const std::uint64_t t3 = coop_board_timer_now();
-
-    const auto control = static_cast<std::uint32_t>(t2 - tb);
-    const coop::ControllerOutput& out = sc.output();
-    g_control.add(control, tick, out.state);
-    const auto st = static_cast<std::size_t>(out.state) % kStates;
-    ++g_state_ticks[st];
-    if (control > g_state_worst[st]) {
-      g_state_worst[st] = control;
-      g_state_worst_tick[st] = tick;
-    }
-    if (pending) {
-      const auto unit = static_cast<std::uint32_t>(tb - t1);
-      g_encode.add(unit, tick, out.state);
-      fnv1a(unit);
-      if (!g_job_active) {
-        g_job_active = true;
-        g_job_start_tick = tick;
-        g_job_counts = 0;
-      }
-      g_job_counts += unit;
-      line << "unit " << static_cast<unsigned long>(tick) << ' ' << coop::to_string(out.state) << " work "
-           << static_cast<unsigned long>(work) << " instructions "
-           << static_cast<unsigned long>(unit * kInstructionsPerCount) << '\n';
-      line.flush();
-    }
-    if (g_job_active && !out.learning_pending) {
-      g_job_active = false;
-      line << "learning job done: " << static_cast<unsigned long>(tick + 1 - g_job_start_tick) << " units, "
-           << static_cast<unsigned long>(g_job_counts * kInstructionsPerCount) << " instructions, "
-           << static_cast<unsigned long>(tick + 1 - g_job_start_tick) << " ms after it was posted\n";
-      line.flush();
-    }
-    fnv1a(control);
-    const auto cycle = static_cast<std::uint32_t>(t3 - t0);
-    if (cycle > g_cycle_worst) {
-      g_cycle_worst = cycle;
-      g_cycle_worst_tick = tick;
-    }
-    if (running) {
-      const std::uint32_t began = coop_board_wait_next_period();
-      if (began > 1) g_overruns += began - 1;
-    }
-  }
+#ifdef COOP_BOARD_CONTROL_IN_INTERRUPT
+  run_control_in_interrupt(sc);
+#else
+  run_in_thread_mode(sc);
+#endif
   coop_board_timer_stop();
   line << "memory stack after the run " << static_cast<unsigned long>(coop_platform_stack_used()) << " bytes\n";
   line.flush();
@@ -220,7 +301,8 @@ int main() {
   }
   const std::uint32_t period = coop_board_timer_counts_per_period();
   line << "timing checksum " << static_cast<unsigned long>(g_checksum) << " over "
-       << static_cast<unsigned long>(g_control.n + g_encode.n) << " ticks\n";
+       << static_cast<unsigned long>(g_control.n) << " ticks, " << static_cast<unsigned long>(g_unit_checksum)
+       << " over " << static_cast<unsigned long>(g_encode.n) << " background units\n";
   line.flush();
   line << "timing cycle (simulated robot and person included): worst "
        << static_cast<unsigned long>(g_cycle_worst * kInstructionsPerCount) << " instructions at tick "

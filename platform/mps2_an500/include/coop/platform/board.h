@@ -36,6 +36,13 @@ uint32_t coop_board_wait_next_period(void);
 uint64_t coop_board_timer_now(void);
 /* Counts per period. */
 uint32_t coop_board_timer_counts_per_period(void);
+/* Run `handler` in the cycle timer's interrupt, once per period, after the period is counted (NULL: none).
+ * A firmware that runs its control in the interrupt and its other work in thread mode sets it before
+ * coop_board_timer_start(). The handler runs at the timer's priority; a period that begins while it still
+ * runs is handled right after it returns (it never nests). */
+void coop_board_set_period_handler(void (*handler)(void));
+/* Sleep until the next interrupt (wfi): the thread-mode loop's idle. */
+void coop_board_idle(void);
 
 #ifdef __cplusplus
 }
