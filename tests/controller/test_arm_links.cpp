@@ -38,13 +38,14 @@ Vec3 guide(const Rig& r, const Vec3& target) {
   return F;
 }
 
-/// A rig with a skill: a 1.2 s demonstration 10 cm to the side, encoded; Ready at the start again (a 1 s
-/// return). Short, so the sanitizer build runs it in reasonable time.
-std::unique_ptr<Rig> rig_with_skill() {
+/// The skill every test starts from: a 1.2 s demonstration 10 cm to the side, encoded once per run (static
+/// storage), so the sanitizer build does not repeat the demonstration for every rig.
+const Skill& shared_skill() {
+  static Skill skill;
+  static bool made = false;
+  if (made) return skill;
   std::unique_ptr<Rig> r(new Rig);
-  ControllerParams params;
-  params.return_duration_s = 1.0;
-  CHECK(ok(r->controller.init(r->plant.model, params)));
+  CHECK(ok(r->controller.init(r->plant.model, ControllerParams{})));
   (void)r->tick();
   r->start = r->plant.x.p_a;
   CHECK(ok(r->controller.start_demonstration()));
@@ -56,9 +57,20 @@ std::unique_ptr<Rig> rig_with_skill() {
   CHECK(ok(r->controller.stop_demonstration()));
   for (int i = 0; i < 20000 && r->controller.state() == ControllerState::kEncoding; ++i) (void)r->tick();
   CHECK(r->controller.state() == ControllerState::kReady);
-  CHECK(ok(r->controller.start_return()));
-  for (int i = 0; i < 10000 && r->controller.state() == ControllerState::kReturning; ++i) (void)r->tick();
-  for (int i = 0; i < 100; ++i) (void)r->tick();
+  skill = r->controller.skill();
+  made = true;
+  return skill;
+}
+
+/// A rig at the home pose, Ready with the shared skill (whose start is the home pose).
+std::unique_ptr<Rig> rig_with_skill() {
+  const Skill& skill = shared_skill();
+  std::unique_ptr<Rig> r(new Rig);
+  CHECK(ok(r->controller.init(r->plant.model, ControllerParams{})));
+  (void)r->tick();
+  r->start = r->plant.x.p_a;
+  CHECK(ok(r->controller.reset_to_skill(skill)));
+  for (int i = 0; i < 50; ++i) (void)r->tick();
   CHECK(r->controller.state() == ControllerState::kReady);
   return r;
 }

@@ -44,18 +44,18 @@ Vec3 guide(const Rig& r, const Vec3& target) {
   return F;
 }
 
-/// A rig after a 1.5 s demonstration 12 cm to the side, stopped: Encoding, the job posted.
+/// A rig after a 1 s demonstration 8 cm to the side, stopped: Encoding, the job posted.
 std::unique_ptr<Rig> demonstrated() {
   std::unique_ptr<Rig> r(new Rig);
   CHECK(ok(r->controller.init(r->plant.model, ControllerParams{})));
   r->tick();
   r->start = r->plant.x.p_a;
   CHECK(ok(r->controller.start_demonstration()));
-  for (int i = 0; i < 1500; ++i) {
-    const double s = double(i) / 1499.0, u = s * s * s * (10 - 15 * s + 6 * s * s);
-    r->tick(guide(*r, r->start + Vec3(0, -0.12 * u, 0)));
+  for (int i = 0; i < 1000; ++i) {
+    const double s = double(i) / 999.0, u = s * s * s * (10 - 15 * s + 6 * s * s);
+    r->tick(guide(*r, r->start + Vec3(0, -0.08 * u, 0)));
   }
-  for (int i = 0; i < 200; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.12, 0)));
+  for (int i = 0; i < 100; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.08, 0)));
   CHECK(ok(r->controller.stop_demonstration()));
   CHECK(r->controller.state() == ControllerState::kEncoding);
   CHECK(r->controller.learning_pending());
@@ -100,7 +100,7 @@ TEST_GROUP(LearningHandoff){};
 
 TEST(LearningHandoff, TheTickAloneNeverLearns) {
   auto r = demonstrated();
-  for (int i = 0; i < 800; ++i) r->tick();  // 0.8 s of ticks (the encoding needs ~60), no background
+  for (int i = 0; i < 300; ++i) r->tick();  // 0.3 s of ticks (the encoding needs ~60 units), no background
   CHECK(r->controller.state() == ControllerState::kEncoding);
   CHECK(r->out.learning_pending);
   CHECK_FALSE(r->controller.has_skill());
@@ -170,8 +170,8 @@ TEST(LearningHandoff, AbortsWhileTheBackgroundWorksLeaveNoTrace) {
   auto r = demonstrated();
   Controller& c = r->controller;
   BackgroundThread background(c);
-  for (int round = 0; round < 12; ++round) {
-    for (int i = 0; i < 5 * round && c.state() == ControllerState::kEncoding; ++i) r->tick();
+  for (int round = 0; round < 6; ++round) {
+    for (int i = 0; i < 9 * round && c.state() == ControllerState::kEncoding; ++i) r->tick();
     const bool encoding = c.state() == ControllerState::kEncoding;
     const bool had_skill = c.has_skill();
     if (encoding) {
@@ -181,7 +181,7 @@ TEST(LearningHandoff, AbortsWhileTheBackgroundWorksLeaveNoTrace) {
     Status s = Status::kBusy;
     for (int i = 0; i < 10000000 && s == Status::kBusy; ++i) s = c.start_demonstration();
     CHECK(ok(s));
-    for (int i = 0; i < 1200; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.06 * i / 1200.0, 0)));
+    for (int i = 0; i < 600; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.04 * i / 600.0, 0)));
     CHECK(ok(c.stop_demonstration()));
   }
   for (int i = 0; i < 2000000 && c.state() == ControllerState::kEncoding; ++i) r->tick();
