@@ -287,9 +287,13 @@ int main() {
     line << "board control tick: median " << static_cast<unsigned long>(median) << ", worst "
          << static_cast<unsigned long>(worst) << " instructions (worst/median ";
     const std::uint64_t hundredths = median > 0 ? (std::uint64_t(worst) * 100u + median / 2) / median : 0;
+    const bool flat = hundredths <= COOP_PROFILE_CONTROL_TICK_MAX_WORST_OVER_MEDIAN_PERCENT;
     line << static_cast<unsigned long>(hundredths / 100) << '.' << static_cast<unsigned long>((hundredths % 100) / 10)
-         << static_cast<unsigned long>(hundredths % 10) << ")\n";
+         << static_cast<unsigned long>(hundredths % 10) << ", at most "
+         << static_cast<unsigned long>(COOP_PROFILE_CONTROL_TICK_MAX_WORST_OVER_MEDIAN_PERCENT) << " %): "
+         << (flat ? "PASS" : "FAIL") << "\n";
     line.flush();
+    ok = ok && flat;
   }
   for (std::size_t st = 0; st < kStates; ++st) {
     if (g_state_ticks[st] == 0) continue;

@@ -4,11 +4,15 @@
 #ifndef COOP_PLATFORM_PROFILE_H
 #define COOP_PLATFORM_PROFILE_H
 
-/* Worst Controller::tick without a re-encoding slice on this board, in executed instructions: a
- * deterministic count under QEMU -icount shift=0, not a time. 100k instructions is 21 % of a 1 ms period
- * at 480 MHz if one instruction took one cycle (docs/porting.md: the caveat). */
+/* Worst Controller::tick on this board, in every state, in executed instructions: a deterministic count
+ * under QEMU -icount shift=0, not a time. 100k instructions is 21 % of a 1 ms period at 480 MHz if one
+ * instruction took one cycle (docs/porting.md: the caveat). */
 #define COOP_PROFILE_CONTROL_TICK_BUDGET_INSTRUCTIONS 100000u
-/* Worst tick carrying an encoding or re-encoding slice (at most config::kEncodeSamplesPerSlice samples). */
+/* The worst control tick at most this many percent of the median one: a loop provisioned for its worst
+ * tick wastes little of the period. */
+#define COOP_PROFILE_CONTROL_TICK_MAX_WORST_OVER_MEDIAN_PERCENT 130u
+/* Worst background unit of the learning (at most config::kEncodeSamplesPerSlice samples); in the
+ * scheduled image it shares the period with the tick. */
 #define COOP_PROFILE_ENCODE_TICK_BUDGET_INSTRUCTIONS 250000u
 
 #endif
