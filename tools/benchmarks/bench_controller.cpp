@@ -100,10 +100,53 @@ void run_state(benchmark::State& state, ControllerState wanted) {
   state.counters["controller_bytes"] = double(sizeof(Controller));
 }
 
+/// The tick while the re-encoding after a repetition is pending, with the background unit outside the timed
+/// region (coop: the tick as it runs now) or inside it (in-tick-slice: what the tick cost when it carried the
+/// unit itself). A fresh repetition is run whenever the re-encoding has finished.
+void run_reencoding(benchmark::State& state, bool unit_in_tick) {
+  ControllerRig& r = rig();
+  auto ready_to_measure = [&] {
+    return r.controller.state() == ControllerState::kAdapting && r.controller.learning_pending();
+  };
+  auto reach = [&] {
+    for (long i = 0; i < 400000 && !ready_to_measure(); ++i) {
+      if (r.controller.state() == ControllerState::kReady) (void)r.controller.start_repetition();
+      (void)r.background();
+      (void)r.controller.tick(r.in, r.out);
+    }
+    if (!ready_to_measure()) std::abort();
+  };
+  state.PauseTiming();
+  reach();
+  state.ResumeTiming();
+  for (auto _ : state) {
+    if (unit_in_tick) {
+      state.PauseTiming();  // the same pause/resume as the other side, so its overhead cancels
+      state.ResumeTiming();
+      benchmark::DoNotOptimize(r.background());
+    } else {
+      state.PauseTiming();
+      (void)r.background();
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(r.controller.tick(r.in, r.out));
+    if (!ready_to_measure()) {
+      state.PauseTiming();
+      reach();
+      state.ResumeTiming();
+    }
+  }
+}
+
 void BM_ControllerCooperatingTick(benchmark::State& state) { run_state(state, ControllerState::kCooperating); }
+void BM_ReencodingSplitTick(benchmark::State& state) { run_reencoding(state, false); }
+void BM_ReencodingTickWithSlice(benchmark::State& state) { run_reencoding(state, true); }
 void BM_ControllerAdaptingTick(benchmark::State& state) { run_state(state, ControllerState::kAdapting); }
 
 }  // namespace
 
 BENCHMARK(BM_ControllerCooperatingTick)->Name("controller/cooperating-tick");
 BENCHMARK(BM_ControllerAdaptingTick)->Name("controller/adapting-tick");
+// Both with the same pause/resume pattern per iteration, so its overhead is the same on both sides.
+BENCHMARK(BM_ReencodingSplitTick)->Name("compare/controller-tick-adapting/coop");
+BENCHMARK(BM_ReencodingTickWithSlice)->Name("compare/controller-tick-adapting/in-tick-slice");

@@ -50,9 +50,9 @@ inline constexpr std::size_t kDemoCapacity = 3000;  ///< samples = 30 s at 100 H
 inline constexpr std::size_t kPhaseBins = 500;
 /// Kernels of the RBF encoding of the 6 unique covariance coefficients (eq. 31).
 inline constexpr std::size_t kCovarianceKernels = kShapeKernels;
-/// Work budget of one re-encoding slice: at most this many phase samples per control tick. 20 samples cost
-/// at most 235k instructions on the Cortex-M7 (docs/porting.md; 50 cost 482k, a whole 1 ms period at
-/// 480 MHz); a re-encoding then spreads over ~80 ticks (0.08 s).
+/// Work of one background unit of the learning (Controller::background_step): at most this many phase
+/// samples or grid points. 20 cost at most 165k instructions on the Cortex-M7 (docs/porting.md); the
+/// deterministic schedule of the simulation runs one unit per period, so a re-encoding takes ~51 periods.
 inline constexpr std::size_t kEncodeSamplesPerSlice = 20;
 
 // --- skill store -------------------------------------------------------------------------------
