@@ -116,9 +116,7 @@ void run_reencoding(benchmark::State& state, bool unit_in_tick) {
     }
     if (!ready_to_measure()) std::abort();
   };
-  state.PauseTiming();
-  reach();
-  state.ResumeTiming();
+  reach();  // before the loop: not timed
   for (auto _ : state) {
     if (unit_in_tick) {
       state.PauseTiming();  // the same pause/resume as the other side, so its overhead cancels
