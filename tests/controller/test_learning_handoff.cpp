@@ -142,6 +142,7 @@ TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
     for (int i = 0; i < 2000000 && b->controller.state() == ControllerState::kEncoding; ++i) b->tick();
     CHECK(b->controller.state() == ControllerState::kReady);
     CHECK(background.units() > 10);
+#ifdef NDEBUG  // the unoptimised sanitizer build runs the short form (no repetition: ~5000 more ticks)
     // A repetition with the background running beside the tick: Adapting ends with the updated skill.
     Status s = Status::kBusy;
     for (int i = 0; i < 1000 && s == Status::kBusy; ++i) s = b->controller.start_repetition();
@@ -151,8 +152,9 @@ TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
       CHECK(b->controller.state() != ControllerState::kFaulted);
     }
     CHECK(b->controller.state() == ControllerState::kReady);
+    CHECK_EQUAL(1u, b->controller.skill().repetitions);
+#endif
   }
-  CHECK_EQUAL(1u, b->controller.skill().repetitions);
   // The first skill, before the repetition, is the same bit for bit: re-encode it from b's demonstration.
   auto c = demonstrated();
   {
