@@ -65,7 +65,8 @@ struct ControllerOutput {
 
 class Controller {
  public:
-  /// Set model and parameters; builds the RBF tables and fits (not for the tick). State -> Idle.
+  /// Set model and parameters; builds the RBF tables and fits (not for the tick, and not while a
+  /// background_step runs). State -> Idle.
   [[nodiscard]] Status init(const BimanualModel& model, const ControllerParams& params) noexcept;
 
   // --- the application's API (all refuse with kWrongState where the state machine forbids it) ----------
