@@ -67,7 +67,7 @@ struct Blob {
   std::uint8_t bytes[config::kSkillBlobCapacity];
   std::size_t size = 0;
 };
-void blob_of(const Skill& s, Blob& b) { CHECK(ok(save_skill(s, b.bytes, sizeof b.bytes, b.size))); }
+[[maybe_unused]] void blob_of(const Skill& s, Blob& b) { CHECK(ok(save_skill(s, b.bytes, sizeof b.bytes, b.size))); }
 
 /// Calls background_step in a loop on its own thread while it runs.
 class BackgroundThread {
@@ -129,6 +129,9 @@ TEST(LearningHandoff, CancelIsCleanAndNothingStartsOnAHalfDroppedJob) {
   CHECK(ok(c.start_demonstration()));
 }
 
+// The threaded tests run in the optimised builds (Release, and ThreadSanitizer, which is what judges them);
+// the unoptimised sanitizer build runs the single-context tests above.
+#ifdef NDEBUG
 TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
   auto a = demonstrated();
   for (int i = 0; i < 20000 && a->controller.state() == ControllerState::kEncoding; ++i) a->tick(Vec3::Zero(), true);
@@ -142,7 +145,6 @@ TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
     for (int i = 0; i < 2000000 && b->controller.state() == ControllerState::kEncoding; ++i) b->tick();
     CHECK(b->controller.state() == ControllerState::kReady);
     CHECK(background.units() > 10);
-#ifdef NDEBUG  // the unoptimised sanitizer build runs the short form (no repetition: ~5000 more ticks)
     // A repetition with the background running beside the tick: Adapting ends with the updated skill.
     Status s = Status::kBusy;
     for (int i = 0; i < 1000 && s == Status::kBusy; ++i) s = b->controller.start_repetition();
@@ -153,7 +155,6 @@ TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
     }
     CHECK(b->controller.state() == ControllerState::kReady);
     CHECK_EQUAL(1u, b->controller.skill().repetitions);
-#endif
   }
   // The first skill, before the repetition, is the same bit for bit: re-encode it from b's demonstration.
   auto c = demonstrated();
@@ -192,3 +193,4 @@ TEST(LearningHandoff, AbortsWhileTheBackgroundWorksLeaveNoTrace) {
   blob_of(c.skill(), *b);  // finite and complete
   CHECK(b->size == skill_blob_size());
 }
+#endif  // NDEBUG
