@@ -6,37 +6,14 @@
 #include <memory>
 
 #include "coop/controller/controller.hpp"
-#include "plant.hpp"
+#include "controller_rig.hpp"
 
 using namespace coop;
 
 namespace {
 
-struct Rig {
-  Controller controller;
-  test::ModelPlant plant;
-  ControllerOutput out;
-  std::size_t work = 0;  // samples the background unit of the last tick processed
-  Vec3 start = Vec3::Zero();
-  Status tick(const Vec3& F = Vec3::Zero(), ArmLink arm1 = ArmLink::kCommanding, ArmLink arm2 = ArmLink::kCommanding) {
-    ControllerInput in;
-    in.q = plant.q;
-    in.qd = plant.qd;
-    // the deterministic schedule of the simulation: one background unit before each tick
-    work = 0;
-    if (controller.learning_pending()) (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
-    in.arm = {arm1, arm2};
-    const Status s = controller.tick(in, out);
-    plant.step(out.tau, F);
-    return s;
-  }
-};
-
-Vec3 guide(const Rig& r, const Vec3& target) {
-  Vec3 F = 400.0 * (target - r.plant.x.p_a) - 40.0 * r.plant.v_a;
-  if (F.norm() > 60.0) F *= 60.0 / F.norm();
-  return F;
-}
+using Rig = test::ControllerRig;
+using test::guide;
 
 /// The skill every test starts from: a 1.2 s demonstration 10 cm to the side, encoded once per run (static
 /// storage), so the sanitizer build does not repeat the demonstration for every rig.

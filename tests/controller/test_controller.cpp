@@ -6,31 +6,15 @@
 
 #include "coop/controller/controller.hpp"
 #include "coop/math/quaternion.hpp"
-#include "plant.hpp"
+#include "controller_rig.hpp"
 #include "test_helpers.hpp"
 
 using namespace coop;
 
 namespace {
 
-struct Rig {
-  Controller controller;
-  test::ModelPlant plant;
-  ControllerOutput out;
-  std::size_t work = 0;  // samples the background unit of the last tick processed
-  Vec3 start = Vec3::Zero();
-  Status tick(const Vec3& F = Vec3::Zero()) {
-    ControllerInput in;
-    in.q = plant.q;
-    in.qd = plant.qd;
-    // the deterministic schedule of the simulation: one background unit before each tick
-    work = 0;
-    if (controller.learning_pending()) (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
-    const Status s = controller.tick(in, out);
-    plant.step(out.tau, F);
-    return s;
-  }
-};
+using Rig = test::ControllerRig;
+using test::guide;
 
 // A big object (static storage in firmware; on the heap in this test to keep the stack small).
 std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false) {
@@ -50,12 +34,6 @@ Vec3 demo_path(const Vec3& start, double s) {
   return start + Vec3(0.05 * u, -0.2 * u, 0.12 * std::sin(M_PI * u));
 }
 
-// A person guiding the object's centre toward target (spring-damper, saturated at 60 N).
-Vec3 guide(const Rig& r, const Vec3& target) {
-  Vec3 F = 400.0 * (target - r.plant.x.p_a) - 40.0 * r.plant.v_a;
-  if (F.norm() > 60.0) F *= 60.0 / F.norm();
-  return F;
-}
 
 void demonstrate(Rig& r, double duration = 4.0) {
   CHECK(ok(r.controller.start_demonstration()));

@@ -12,50 +12,28 @@
 
 #include "coop/adapt/skill_store.hpp"
 #include "coop/controller/controller.hpp"
-#include "plant.hpp"
+#include "controller_rig.hpp"
 
 using namespace coop;
 
 namespace {
 
-struct Rig {
-  Controller controller;
-  test::ModelPlant plant;
-  ControllerOutput out;
-  Vec3 start = Vec3::Zero();
-  /// One tick; with `schedule` one background unit before it (the simulation's schedule).
-  void tick(const Vec3& F = Vec3::Zero(), bool schedule = false) {
-    if (schedule && controller.learning_pending()) {
-      std::size_t work = 0;
-      (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
-      CHECK(work <= config::kEncodeSamplesPerSlice);
-    }
-    ControllerInput in;
-    in.q = plant.q;
-    in.qd = plant.qd;
-    (void)controller.tick(in, out);
-    plant.step(out.tau, F);
-  }
-};
+using Rig = test::ControllerRig;
+using test::guide;
 
-Vec3 guide(const Rig& r, const Vec3& target) {
-  Vec3 F = 400.0 * (target - r.plant.x.p_a) - 40.0 * r.plant.v_a;
-  if (F.norm() > 60.0) F *= 60.0 / F.norm();
-  return F;
-}
 
 /// A rig after a 1 s demonstration 8 cm to the side, stopped: Encoding, the job posted.
 std::unique_ptr<Rig> demonstrated() {
   std::unique_ptr<Rig> r(new Rig);
   CHECK(ok(r->controller.init(r->plant.model, ControllerParams{})));
-  r->tick();
+  (void)r->tick_alone();
   r->start = r->plant.x.p_a;
   CHECK(ok(r->controller.start_demonstration()));
   for (int i = 0; i < 1000; ++i) {
     const double s = double(i) / 999.0, u = s * s * s * (10 - 15 * s + 6 * s * s);
-    r->tick(guide(*r, r->start + Vec3(0, -0.08 * u, 0)));
+    (void)r->tick_alone(guide(*r, r->start + Vec3(0, -0.08 * u, 0)));
   }
-  for (int i = 0; i < 100; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.08, 0)));
+  for (int i = 0; i < 100; ++i) (void)r->tick_alone(guide(*r, r->start + Vec3(0, -0.08, 0)));
   CHECK(ok(r->controller.stop_demonstration()));
   CHECK(r->controller.state() == ControllerState::kEncoding);
   CHECK(r->controller.learning_pending());
@@ -100,12 +78,12 @@ TEST_GROUP(LearningHandoff){};
 
 TEST(LearningHandoff, TheTickAloneNeverLearns) {
   auto r = demonstrated();
-  for (int i = 0; i < 300; ++i) r->tick();  // 0.3 s of ticks (the encoding needs ~60 units), no background
+  for (int i = 0; i < 300; ++i) (void)r->tick_alone();  // 0.3 s of ticks (the encoding needs ~60 units), no background
   CHECK(r->controller.state() == ControllerState::kEncoding);
   CHECK(r->out.learning_pending);
   CHECK_FALSE(r->controller.has_skill());
   int ticks = 0;
-  for (; ticks < 20000 && r->controller.state() == ControllerState::kEncoding; ++ticks) r->tick(Vec3::Zero(), true);
+  for (; ticks < 20000 && r->controller.state() == ControllerState::kEncoding; ++ticks) (void)r->tick();
   CHECK(r->controller.state() == ControllerState::kReady);
   CHECK(r->controller.has_skill());
   CHECK_FALSE(r->controller.learning_pending());
@@ -115,7 +93,7 @@ TEST(LearningHandoff, TheTickAloneNeverLearns) {
 TEST(LearningHandoff, CancelIsCleanAndNothingStartsOnAHalfDroppedJob) {
   auto r = demonstrated();
   Controller& c = r->controller;
-  for (int i = 0; i < 5; ++i) r->tick(Vec3::Zero(), true);  // the job is under way
+  for (int i = 0; i < 5; ++i) (void)r->tick();  // the job is under way
   CHECK(ok(c.abort()));
   CHECK(c.state() == ControllerState::kIdle);
   CHECK(c.learning_pending());  // the background has not seen the cancel yet
@@ -125,7 +103,7 @@ TEST(LearningHandoff, CancelIsCleanAndNothingStartsOnAHalfDroppedJob) {
   CHECK_EQUAL(0u, work);
   CHECK_FALSE(c.learning_pending());
   CHECK_FALSE(c.has_skill());
-  r->tick();
+  (void)r->tick_alone();
   CHECK(ok(c.start_demonstration()));
 }
 
@@ -134,7 +112,7 @@ TEST(LearningHandoff, CancelIsCleanAndNothingStartsOnAHalfDroppedJob) {
 #ifdef NDEBUG
 TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
   auto a = demonstrated();
-  for (int i = 0; i < 20000 && a->controller.state() == ControllerState::kEncoding; ++i) a->tick(Vec3::Zero(), true);
+  for (int i = 0; i < 20000 && a->controller.state() == ControllerState::kEncoding; ++i) (void)a->tick();
   CHECK(a->controller.state() == ControllerState::kReady);
   std::unique_ptr<Blob> expected(new Blob), got(new Blob);
   blob_of(a->controller.skill(), *expected);
@@ -142,7 +120,7 @@ TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
   auto b = demonstrated();
   {
     BackgroundThread background(b->controller);
-    for (int i = 0; i < 2000000 && b->controller.state() == ControllerState::kEncoding; ++i) b->tick();
+    for (int i = 0; i < 2000000 && b->controller.state() == ControllerState::kEncoding; ++i) (void)b->tick_alone();
     CHECK(b->controller.state() == ControllerState::kReady);
     CHECK(background.units() > 10);
     // A repetition with the background running beside the tick: Adapting ends with the updated skill.
@@ -150,7 +128,7 @@ TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
     for (int i = 0; i < 1000 && s == Status::kBusy; ++i) s = b->controller.start_repetition();
     CHECK(ok(s));
     for (int i = 0; i < 2000000 && b->controller.state() != ControllerState::kReady; ++i) {
-      b->tick();
+      (void)b->tick_alone();
       CHECK(b->controller.state() != ControllerState::kFaulted);
     }
     CHECK(b->controller.state() == ControllerState::kReady);
@@ -160,7 +138,7 @@ TEST(LearningHandoff, ABackgroundThreadLearnsTheSameSkillAsTheSchedule) {
   auto c = demonstrated();
   {
     BackgroundThread background(c->controller);
-    for (int i = 0; i < 2000000 && c->controller.state() == ControllerState::kEncoding; ++i) c->tick();
+    for (int i = 0; i < 2000000 && c->controller.state() == ControllerState::kEncoding; ++i) (void)c->tick_alone();
   }
   blob_of(c->controller.skill(), *got);
   CHECK_EQUAL(expected->size, got->size);
@@ -174,7 +152,7 @@ TEST(LearningHandoff, AbortsWhileTheBackgroundWorksLeaveNoTrace) {
   Controller& c = r->controller;
   BackgroundThread background(c);
   for (int round = 0; round < 6; ++round) {
-    for (int i = 0; i < 9 * round && c.state() == ControllerState::kEncoding; ++i) r->tick();
+    for (int i = 0; i < 9 * round && c.state() == ControllerState::kEncoding; ++i) (void)r->tick_alone();
     const bool encoding = c.state() == ControllerState::kEncoding;
     const bool had_skill = c.has_skill();
     if (encoding) {
@@ -184,10 +162,10 @@ TEST(LearningHandoff, AbortsWhileTheBackgroundWorksLeaveNoTrace) {
     Status s = Status::kBusy;
     for (int i = 0; i < 10000000 && s == Status::kBusy; ++i) s = c.start_demonstration();
     CHECK(ok(s));
-    for (int i = 0; i < 600; ++i) r->tick(guide(*r, r->start + Vec3(0, -0.04 * i / 600.0, 0)));
+    for (int i = 0; i < 600; ++i) (void)r->tick_alone(guide(*r, r->start + Vec3(0, -0.04 * i / 600.0, 0)));
     CHECK(ok(c.stop_demonstration()));
   }
-  for (int i = 0; i < 2000000 && c.state() == ControllerState::kEncoding; ++i) r->tick();
+  for (int i = 0; i < 2000000 && c.state() == ControllerState::kEncoding; ++i) (void)r->tick_alone();
   CHECK(c.state() == ControllerState::kReady);
   std::unique_ptr<Blob> b(new Blob);
   blob_of(c.skill(), *b);  // finite and complete

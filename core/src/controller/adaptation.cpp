@@ -1,6 +1,6 @@
 // Adapting: the repetition is complete; the finishing DMP keeps moving at the repetition's last nu while the
 // background does the updates (30)-(32) and the re-encoding of the absolute DMP (Algorithm 1, lines 12-13).
-// The tick swaps the new skill in when the background has finished and the motion has settled (line 14), so
+// The tick swaps the updated skill in when the background has finished and the motion has settled (line 14), so
 // the next repetition starts on it whole.
 #include <initializer_list>
 

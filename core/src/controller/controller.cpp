@@ -63,7 +63,6 @@ Status Controller::init(const BimanualModel& model, const ControllerParams& para
   initial_gains(model_, data_.gains);
   data_.learning.encoder.cancel();
   data_.learning.posted.store(0, std::memory_order_relaxed);  // init runs while no background step does
-  data_.learning.finished.store(0, std::memory_order_relaxed);
   data_.learning.idle.store(0, std::memory_order_release);
   data_.learning.running = 0;
   data_.learning.next_id = 0;

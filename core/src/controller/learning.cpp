@@ -28,7 +28,7 @@ Status job_outcome(const ControllerData& d) noexcept {
   const LearningData& l = d.learning;
   const std::uint32_t posted = l.posted.load(std::memory_order_relaxed);
   if (l.idle.load(std::memory_order_acquire) != posted) return Status::kBusy;
-  if (l.finished.load(std::memory_order_acquire) != posted) return Status::kNotReady;  // dropped (a cancel)
+  if (LearningData::kind(posted) == LearningData::Job::kNone) return Status::kNotReady;  // a cancel: no result
   return l.result;
 }
 
@@ -38,7 +38,6 @@ namespace {
 
 void finish_job(LearningData& l, std::uint32_t word, Status result) noexcept {
   l.result = result;
-  l.finished.store(word, std::memory_order_release);
   l.idle.store(word, std::memory_order_release);
 }
 
@@ -50,7 +49,7 @@ Status Controller::background_step(std::size_t max_samples, std::size_t& work) n
   LearningData& l = data_.learning;
   const std::uint32_t posted = l.posted.load(std::memory_order_acquire);
   const LearningData::Job job = LearningData::kind(posted);
-  if (posted != l.running) {  // a new job or a cancel: whatever was in progress is dropped
+  if (posted != l.running) {  // another job or a cancel: whatever was in progress is dropped
     l.running = posted;
     l.encoder.cancel();
     Status started = Status::kOk;

@@ -30,7 +30,7 @@ namespace coop {
 enum class ArmLink : std::uint8_t {
   kCommanding = 0,  ///< measured, and the commanded torque is applied
   kMonitoring,      ///< measured, the torque is not applied (start-up, FRI monitor mode, drives disabled)
-  kStale,           ///< no new measurement in this tick: q, qd are the last good ones
+  kStale,           ///< no fresh measurement in this tick: q, qd are the last good ones
   kStopped,         ///< the arm stopped (fault, brakes, lost link); re-enabled only outside the controller
 };
 

@@ -89,12 +89,11 @@ struct CooperationData {
 /// hands the result back through the candidate skill (ControllerData::skills). The handoff (docs/controller.md "Learning outside the tick"):
 ///  - the tick writes `posted` = (id << 2) | kind with release order, after everything the job reads;
 ///  - the background reads `posted` with acquire order, owns the candidate skill, the encoder and the update while it
-///    works, and stores `finished` (a result is in the candidate and `result`) and then `idle` (nothing more for
-///    that id) with release order;
-///  - the tick publishes the candidate (flips `active`) only when `finished` == `posted` (acquire), and changes what a job reads
-///    (the skill, the demonstration, the phase samples) only when `idle` == `posted`;
-///  - a cancel is a job of kind kNone: the background drops its work at the next unit.
-/// All three words are lock-free 32-bit atomics with plain loads and stores (no read-modify-write), so the
+///    works, writes `result`, and then stores `idle` = that word (nothing more for it) with release order;
+///  - the tick reads `result` and publishes the candidate (flips `active`) only when `idle` == `posted`
+///    (acquire), and changes what a job reads (the skill, the demonstration, the phase samples) only then;
+///  - a cancel is a job of kind kNone: the background drops its work at the next unit; it has no result.
+/// Both words are lock-free 32-bit atomics with plain loads and stores (no read-modify-write), so the
 /// handoff works between an interrupt and the code it preempts as well as between two threads.
 struct LearningData {
   enum class Job : std::uint32_t { kNone = 0, kEncodeDemonstration = 1, kUpdateSkill = 2 };
@@ -108,9 +107,8 @@ struct LearningData {
   std::uint32_t next_id = 0;  ///< the tick's job counter
 
   // written by the background
-  std::atomic<std::uint32_t> finished{0};
   std::atomic<std::uint32_t> idle{0};
-  Status result = Status::kOk;  ///< of the finished job
+  Status result = Status::kOk;  ///< of the job `idle` names (a cancel has none)
   std::uint32_t running = 0;    ///< the posted word the background works on
   DmpEncoder encoder{};
   EncodeStage encode_stage = EncodeStage::kAbsolute;

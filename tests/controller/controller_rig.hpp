@@ -1,0 +1,52 @@
+// The controller tests' rig: the controller on the test plant (plant.hpp), one control period per tick(),
+// and a person guiding the object's centre.
+#pragma once
+
+#include <CppUTest/TestHarness.h>
+
+#include <cstddef>
+
+#include "coop/controller/controller.hpp"
+#include "plant.hpp"
+
+namespace coop::test {
+
+struct ControllerRig {
+  Controller controller;
+  ModelPlant plant;
+  ControllerOutput out;
+  std::size_t work = 0;  ///< samples the background unit of the last tick() processed
+  Vec3 start = Vec3::Zero();
+
+  /// One period on the simulation's deterministic schedule: one background unit while learning is pending,
+  /// then the tick with each arm's link, then the plant with the force F [N] on the object's centre.
+  Status tick(const Vec3& F = Vec3::Zero(), ArmLink arm1 = ArmLink::kCommanding,
+              ArmLink arm2 = ArmLink::kCommanding) {
+    work = 0;
+    if (controller.learning_pending()) {
+      (void)controller.background_step(config::kEncodeSamplesPerSlice, work);
+      CHECK(work <= config::kEncodeSamplesPerSlice);
+    }
+    return tick_alone(F, arm1, arm2);
+  }
+  /// The tick and the plant only: the learning runs elsewhere (another thread) or not at all.
+  Status tick_alone(const Vec3& F = Vec3::Zero(), ArmLink arm1 = ArmLink::kCommanding,
+                    ArmLink arm2 = ArmLink::kCommanding) {
+    ControllerInput in;
+    in.q = plant.q;
+    in.qd = plant.qd;
+    in.arm = {arm1, arm2};
+    const Status s = controller.tick(in, out);
+    plant.step(out.tau, F);
+    return s;
+  }
+};
+
+/// A person guiding the object's centre toward `target` (spring-damper, saturated at 60 N).
+inline Vec3 guide(const ControllerRig& r, const Vec3& target) {
+  Vec3 F = 400.0 * (target - r.plant.x.p_a) - 40.0 * r.plant.v_a;
+  if (F.norm() > 60.0) F *= 60.0 / F.norm();
+  return F;
+}
+
+}  // namespace coop::test
