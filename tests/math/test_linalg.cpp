@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <limits>
 
 #include "coop/math/linalg.hpp"
 #include "test_helpers.hpp"
@@ -127,4 +129,103 @@ TEST(JacobiEigen, MatchesEigensSolverOnRandomSymmetricMatrices) {
     std::sort(sorted.data(), sorted.data() + 12);
     CHECK((sorted - es.eigenvalues()).norm() <= 1e-12 * scale);
   }
+}
+
+TEST_GROUP(AllFinite){};
+
+TEST(AllFinite, AgreesWithEigenOnFiniteHugeTinyAndNonFiniteEntries) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const double specials[] = {0.0, -0.0, 1.0, -1e308, 1e308, std::numeric_limits<double>::denorm_min(), inf, -inf, nan};
+  test::Rng rng(5);
+  for (double special : specials) {
+    for (int at = 0; at < 12; ++at) {
+      Eigen::Matrix<double, 3, 4> m;
+      for (int i = 0; i < 12; ++i) m(i) = rng.uniform(-1e300, 1e300);  // a plain sum would overflow
+      m(at) = special;
+      CHECK_EQUAL(m.allFinite(), all_finite(m));
+      CHECK_EQUAL(std::isfinite(special), all_finite(m));
+    }
+  }
+}
+
+TEST_GROUP(SmallestEigenvalue){};
+
+namespace {
+
+using Mat12d = Eigen::Matrix<double, 12, 12>;
+using Vec12d = Eigen::Matrix<double, 12, 1>;
+
+/// Orthogonal Cayley transform (I - S)^-1 (I + S) of a random skew matrix with entries of size `angle`.
+Mat12d small_rotation(test::Rng& rng, double angle) {
+  Mat12d S = Mat12d::Zero();
+  for (int r = 0; r < 12; ++r)
+    for (int c = r + 1; c < 12; ++c) {
+      S(r, c) = angle * rng.uniform(-1, 1);
+      S(c, r) = -S(r, c);
+    }
+  return (Mat12d::Identity() - S).inverse() * (Mat12d::Identity() + S);
+}
+
+}  // namespace
+
+// The warm-started estimate as the law runs it (impedance.cpp): one inverse iteration per tick from the
+// previous direction plus 0.1 of the fixed start vector. A smooth path of scaled task-space matrices: the
+// eigenvectors turn, the smallest eigenvalue falls through the floor (1e-4) to 1e-6 and rises again, and it
+// crosses the second smallest (2e-3) on the way down and up. At every tick the estimate is an upper bound,
+// and whenever the exact lambda_min is below the floor the estimate is below the trigger (10 x floor), so
+// the damped path is never missed; below 1e-3 it is within a factor 1.5.
+TEST(SmallestEigenvalue, WarmStartedInverseIterationNeverMissesTheFloorOnASmoothPath) {
+  test::Rng rng(21);
+  Mat12d V = small_rotation(rng, 1.0);  // a random orientation of the eigenvectors
+  const Mat12d turn = small_rotation(rng, 2e-3);
+  const Vec12d start = (Vec12d() << 0.41, -0.29, 0.33, 0.23, -0.37, 0.31, -0.27, 0.43, 0.19, -0.35, 0.21, 0.25)
+                           .finished()
+                           .normalized();
+  const double floor = 1e-4, trigger = 10 * floor;
+  Vec12d x = start;
+  bool warm = false;
+  int damped_ticks = 0, crossings = 0;
+  double previous_gap = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const double s = k < 2000 ? k / 2000.0 : (4000 - k) / 2000.0;   // 0 -> 1 -> 0
+    const double lambda_1 = 0.5 * std::pow(1e-6 / 0.5, s);           // 0.5 -> 1e-6 -> 0.5
+    Vec12d lambda;
+    lambda << lambda_1, 2e-3, 0.02, 0.05, 0.1, 0.3, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0;
+    V = turn * V;
+    const Mat12d A = V * lambda.asDiagonal() * V.transpose();
+    const double exact = lambda.minCoeff();
+    const double gap = lambda_1 - 2e-3;
+    if (k > 0 && (gap > 0) != (previous_gap > 0)) ++crossings;
+    previous_gap = gap;
+
+    const Eigen::LLT<Mat12d> llt(A);
+    CHECK(llt.info() == Eigen::Success);
+    Vec12d x_k = warm ? Vec12d(x + 0.1 * start) : start;
+    const double estimate = smallest_eigenvalue_estimate<12>(llt, A, x_k, warm ? 1 : 3);
+    CHECK(std::isfinite(estimate));
+    CHECK(estimate >= exact * (1 - 1e-9));
+    if (exact < floor) {
+      CHECK(estimate < trigger);
+      ++damped_ticks;
+    }
+    if (exact < trigger) CHECK(estimate <= 1.5 * exact);
+    x = x_k;
+    warm = true;
+  }
+  CHECK_EQUAL(2, crossings);
+  CHECK(damped_ticks > 1000);
+}
+
+TEST(SmallestEigenvalue, ExactOnTheEigenvectorAndNaNForAZeroStart) {
+  Vec12d lambda;
+  lambda << 3e-5, 2e-3, 0.02, 0.05, 0.1, 0.3, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0;
+  test::Rng rng(3);
+  const Mat12d V = small_rotation(rng, 1.0);
+  const Mat12d A = V * lambda.asDiagonal() * V.transpose();
+  const Eigen::LLT<Mat12d> llt(A);
+  Vec12d x = V.col(0) * 7.0;  // any scale
+  DOUBLES_EQUAL(3e-5, smallest_eigenvalue_estimate<12>(llt, A, x, 1), 1e-15);
+  DOUBLES_EQUAL(1.0, x.norm(), 1e-14);
+  Vec12d zero = Vec12d::Zero();
+  CHECK(std::isnan(smallest_eigenvalue_estimate<12>(llt, A, zero, 1)));
 }

@@ -22,22 +22,27 @@ using Mat7x12 = Eigen::Matrix<Scalar, kArmJoints, kTask>;
 /// Fixed start vector of the inverse iteration (normalised at use): mixed signs and unequal entries,
 /// so no symmetry of the bimanual task makes it orthogonal to a singular direction by construction.
 constexpr Scalar kStartVector[kTask] = {0.41, -0.29, 0.33, 0.23, -0.37, 0.31, -0.27, 0.43, 0.19, -0.35, 0.21, 0.25};
-constexpr int kInverseIterations = 3;
+/// Inverse-iteration steps per tick: from the fixed start vector alone (no previous tick's direction), and
+/// warm-started from the previous tick's direction (docs/control.md, "Damped inversion").
+constexpr int kColdInverseIterations = 3;
+constexpr int kWarmInverseIterations = 1;
+/// Weight of the fixed start vector added to the warm start: no direction stays hidden from the iteration.
+constexpr Scalar kWarmStartMix = Scalar(0.1);
 
 bool arm_finite(const ArmKinDyn& a) noexcept {
-  return a.tcp.R.allFinite() && a.tcp.p.allFinite() && a.J.allFinite() && a.Jdot_qdot.allFinite() &&
-         a.H.allFinite() && a.h.allFinite() && a.g.allFinite();
+  return all_finite(a.tcp.R) && all_finite(a.tcp.p) && all_finite(a.J) && all_finite(a.Jdot_qdot) &&
+         all_finite(a.H) && all_finite(a.h) && all_finite(a.g);
 }
 
 bool reference_finite(const TaskReference& r) noexcept {
-  return r.p.allFinite() && r.v.allFinite() && r.a.allFinite() && r.q.coeffs().allFinite() && r.w.allFinite() &&
-         r.w_dot.allFinite();
+  return all_finite(r.p) && all_finite(r.v) && all_finite(r.a) && all_finite(r.q.coeffs()) && all_finite(r.w) &&
+         all_finite(r.w_dot);
 }
 
 bool gains_finite(const ImpedanceGains& g) noexcept {
-  return g.K_ap.allFinite() && g.D_ap.allFinite() && g.K_aq.allFinite() && g.D_aq.allFinite() &&
-         g.K_rp.allFinite() && g.D_rp.allFinite() && g.K_rq.allFinite() && g.D_rq.allFinite() && g.K_n.allFinite() &&
-         g.null_space_torque.allFinite();
+  return all_finite(g.K_ap) && all_finite(g.D_ap) && all_finite(g.K_aq) && all_finite(g.D_aq) &&
+         all_finite(g.K_rp) && all_finite(g.D_rp) && all_finite(g.K_rq) && all_finite(g.D_rq) && all_finite(g.K_n) &&
+         all_finite(g.null_space_torque);
 }
 
 /// Clip to the rate limit against the previous command, then to +-tau_max; remember the result.
@@ -94,6 +99,7 @@ void reset_control_data(ControlData& data) noexcept {
   data.tau_prev.setZero();
   data.g_last.setZero();
   data.factors_valid = false;
+  data.has_lambda_min_direction = false;
 }
 
 void reset_control_data(ControlData& data, const Vec14& tau_current) noexcept {
@@ -128,7 +134,7 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   data.factors_valid = false;
 
   // --- finiteness of every input --------------------------------------------------------------------
-  if (!arm_finite(arm_1) || !arm_finite(arm_2) || !qdot.allFinite() || !reference_finite(reference.absolute) ||
+  if (!arm_finite(arm_1) || !arm_finite(arm_2) || !all_finite(qdot) || !reference_finite(reference.absolute) ||
       !reference_finite(reference.relative) || !gains_finite(gains)) {
     fallback_torque(arm_1, arm_2, qdot, params, data, out);
     return Status::kNonFinite;
@@ -163,9 +169,14 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
     // column by column: Eigen's matrix-RHS triangular solve goes through its blocked (heap-capable) kernel
     for (int c = 0; c < kTask; ++c) data.llt_H[i].matrixL().solveInPlace(data.W[i].col(c));
   }
-  // lazyProduct: coefficient-based, unrolled for these small fixed sizes (no GEMM blocking machinery)
-  data.Minv.noalias() = data.W[0].transpose().lazyProduct(data.W[0]);
-  data.Minv.noalias() += data.W[1].transpose().lazyProduct(data.W[1]);
+  // M_e^-1 is symmetric: the lower triangle from column dot products, mirrored (78 of 144 entries)
+  for (int c = 0; c < kTask; ++c) {
+    for (int r = c; r < kTask; ++r) {
+      const Scalar m = data.W[0].col(r).dot(data.W[0].col(c)) + data.W[1].col(r).dot(data.W[1].col(c));
+      data.Minv(r, c) = m;
+      data.Minv(c, r) = m;
+    }
+  }
 
   // --- damped inversion (docs/control.md): Jacobi scaling, Cholesky + inverse iteration, floor ---------
   const Vec12 diag = data.Minv.diagonal();
@@ -177,33 +188,44 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   const Scalar diag_min = diag_max * Scalar(1e-12);  // a zero row of J_e: keep the scaling finite
   for (int i = 0; i < kTask; ++i) data.jacobi[i] = Scalar(1) / std::sqrt(diag[i] > diag_min ? diag[i] : diag_min);
   Mat12 A;
-  for (int c = 0; c < kTask; ++c)
-    for (int r = 0; r < kTask; ++r) A(r, c) = data.jacobi[r] * data.Minv(r, c) * data.jacobi[c];
+  for (int c = 0; c < kTask; ++c) {
+    for (int r = c; r < kTask; ++r) {
+      const Scalar a = data.jacobi[r] * data.Minv(r, c) * data.jacobi[c];
+      A(r, c) = a;
+      A(c, r) = a;
+    }
+  }
   const Scalar floor = params.lambda_floor > Scalar(0) ? params.lambda_floor : Scalar(0);
   bool use_eigen = true;
   data.llt_A.compute(A);
   if (data.llt_A.info() == Eigen::Success) {
-    Vec12 x = Eigen::Map<const Vec12>(kStartVector).normalized();
-    for (int k = 0; k < kInverseIterations; ++k) {
-      x = data.llt_A.solve(x);
-      const Scalar nx = x.norm();
-      if (!(nx > Scalar(0)) || !std::isfinite(nx)) break;
-      x /= nx;
+    // Inverse iteration, warm-started from the previous tick's direction plus a share of the fixed vector.
+    const Vec12 start = Eigen::Map<const Vec12>(kStartVector).normalized();
+    Vec12 x = start;
+    int iterations = kColdInverseIterations;
+    if (data.has_lambda_min_direction) {
+      x = data.lambda_min_direction + kWarmStartMix * start;
+      iterations = kWarmInverseIterations;
     }
-    const Scalar rayleigh = x.dot(A * x);  // >= lambda_min(A)
+    const Scalar rayleigh = smallest_eigenvalue_estimate<kTask>(data.llt_A, A, x, iterations);  // >= lambda_min
     out.lambda_min_scaled = rayleigh;
     use_eigen = !(rayleigh >= params.trigger_factor * floor) || !std::isfinite(rayleigh);
+    data.has_lambda_min_direction = std::isfinite(rayleigh);
+    if (data.has_lambda_min_direction) data.lambda_min_direction = x;
   }
   data.use_eigen = use_eigen;
   if (use_eigen) {
     symmetric_eigen_jacobi<kTask>(A, data.eig_lambda, data.eig_V);
-    if (!data.eig_lambda.allFinite() || !data.eig_V.allFinite()) {
+    if (!all_finite(data.eig_lambda) || !all_finite(data.eig_V)) {
       fallback_torque(arm_1, arm_2, qdot, params, data, out);
       return Status::kSingular;
     }
     Vec12 inv_lambda;
     const Vec12& lambda = data.eig_lambda;  // unsorted
-    out.lambda_min_scaled = lambda.minCoeff();
+    int i_min = 0;
+    out.lambda_min_scaled = lambda.minCoeff(&i_min);
+    data.lambda_min_direction = data.eig_V.col(i_min);  // exact: the next tick's warm start
+    data.has_lambda_min_direction = true;
     for (int i = 0; i < kTask; ++i) {
       const bool floored = !(lambda[i] >= floor);
       if (floored) out.flags.damped = true;
@@ -268,7 +290,7 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   tau.tail<kArmJoints>() += arm_2.h;
 
   // --- finiteness of the output, then limits ----------------------------------------------------------
-  if (!tau.allFinite()) {
+  if (!all_finite(tau)) {
     fallback_torque(arm_1, arm_2, qdot, params, data, out);
     return Status::kFallback;
   }

@@ -3,13 +3,14 @@
 
 #include <cmath>
 
+#include "coop/math/linalg.hpp"
 #include "coop/math/quaternion.hpp"
 
 namespace coop {
 
 namespace {
 
-bool pose_finite(const Pose& pose) noexcept { return pose.R.allFinite() && pose.p.allFinite(); }
+bool pose_finite(const Pose& pose) noexcept { return all_finite(pose.R) && all_finite(pose.p); }
 
 /// MRP-like vector of q (w >= 0): vec(q) / (1 + w) = tan(angle/4) axis.
 Vec3 modified_rodrigues(const Quat& q) noexcept {
@@ -20,7 +21,7 @@ Vec3 modified_rodrigues(const Quat& q) noexcept {
 
 Status compute_task_coordinates(const Pose& tcp_1, const Pose& tcp_2, TaskCoordinates& out,
                                 const Quat& q_r_nominal) noexcept {
-  if (!pose_finite(tcp_1) || !pose_finite(tcp_2) || !q_r_nominal.coeffs().allFinite()) return Status::kNonFinite;
+  if (!pose_finite(tcp_1) || !pose_finite(tcp_2) || !all_finite(q_r_nominal.coeffs())) return Status::kNonFinite;
   const Scalar n_nominal = q_r_nominal.norm();
   if (!(n_nominal > Scalar(0.5))) return Status::kBadQuaternion;
   const Quat q_1 = to_quaternion(tcp_1.R);
@@ -72,8 +73,8 @@ void compute_extended_jacobian(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, c
 Status compute_task_space(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14& qdot,
                           TaskSpaceState& out, const Quat& q_r_nominal) noexcept {
   using namespace task_rows;
-  if (!qdot.allFinite() || !arm_1.J.allFinite() || !arm_2.J.allFinite() || !arm_1.Jdot_qdot.allFinite() ||
-      !arm_2.Jdot_qdot.allFinite()) {
+  if (!all_finite(qdot) || !all_finite(arm_1.J) || !all_finite(arm_2.J) || !all_finite(arm_1.Jdot_qdot) ||
+      !all_finite(arm_2.Jdot_qdot)) {
     return Status::kNonFinite;
   }
   TaskCoordinates x;

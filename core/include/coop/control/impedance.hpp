@@ -142,6 +142,8 @@ struct ControlData {
   Mat12 eig_V = Mat12::Identity();     ///< damped path: eigenvectors of A
   Mat12 M_e = Mat12::Identity();       ///< explicit M_e: damped path only (see task_inertia)
   bool use_eigen = false;              ///< which path the last tick took
+  Vec12 lambda_min_direction = Vec12::Zero();  ///< unit estimate of A's smallest-eigenvalue direction
+  bool has_lambda_min_direction = false;       ///< it belongs to a previous tick (warm start)
   bool factors_valid = false;          ///< the factors above belong to the last tick
   Vec14 tau_prev = Vec14::Zero();
   bool has_tau_prev = false;

@@ -2,7 +2,9 @@
 // Frenet-Serret path frame of (33) with the paper's suspension rule.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <cmath>
+#include <limits>
 
 #include "coop/math/types.hpp"
 
@@ -79,6 +81,39 @@ void symmetric_eigen_jacobi(const Eigen::Matrix<Scalar, N, N>& A_in, Eigen::Matr
     }
   }
   lambda = A.diagonal();
+}
+
+}  // namespace coop
+
+namespace coop {
+
+/// True when every coefficient of m is finite. One multiply-add per coefficient and one comparison at the
+/// end: 0 * x is (+-)0 for a finite x and NaN for +-inf or NaN, and a sum of (+-)0 is (+-)0. Cheaper on the
+/// control tick than a compare and branch per coefficient (Eigen's allFinite), with the same answer.
+template <typename Derived>
+[[nodiscard]] inline bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
+  return (m.derived().array() * Scalar(0)).sum() == Scalar(0);
+}
+
+/// Smallest eigenvalue of a symmetric positive definite N x N matrix A = L L^T (llt its Cholesky factor) by
+/// inverse iteration: x <- A^-1 x / |A^-1 x|, `iterations` times from the start vector x (any non-zero
+/// vector; normalised here), then the Rayleigh quotient x^T A x / x^T x, which is >= lambda_min(A) for any x
+/// and converges to it. x returns the last unit iterate, the start of the next call when A changes slowly
+/// (warm start). Returns NaN when an iterate is zero or not finite. Bounded time: `iterations` solves.
+template <int N>
+[[nodiscard]] Scalar smallest_eigenvalue_estimate(const Eigen::LLT<Eigen::Matrix<Scalar, N, N>>& llt,
+                                                  const Eigen::Matrix<Scalar, N, N>& A,
+                                                  Eigen::Matrix<Scalar, N, 1>& x, int iterations) noexcept {
+  Scalar nx = x.norm();
+  if (!(nx > Scalar(0)) || !std::isfinite(nx)) return std::numeric_limits<Scalar>::quiet_NaN();
+  x /= nx;
+  for (int k = 0; k < iterations; ++k) {
+    x = llt.solve(x);
+    nx = x.norm();
+    if (!(nx > Scalar(0)) || !std::isfinite(nx)) return std::numeric_limits<Scalar>::quiet_NaN();
+    x /= nx;
+  }
+  return x.dot(A * x);
 }
 
 }  // namespace coop
