@@ -2,6 +2,7 @@
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
+#include <type_traits>
 
 #include "coop/config.hpp"
 #include "coop/rbf/rbf.hpp"
@@ -68,4 +69,36 @@ TEST(Rbf, ConstantWeightsReproduceConstant) {
   RbfBasis<config::kSpeedKernels>::Vector phi;
   b.normalised(-50.0, phi);
   DOUBLES_EQUAL(1.0, phi.sum(), 0.0);
+}
+
+// The normalised basis against eq. (9) evaluated directly in long double, coefficient by coefficient, on a
+// dense sweep of the phase domain [0, 1]: every coefficient within 2e-15 (absolute; phi <= 1). Beyond the
+// domain it still sums to one.
+TEST(Rbf, NormalisedBasisEqualsEquationNineCoefficientByCoefficient) {
+  const auto shape = RbfBasis<kN>::make(config::kAlphaX);
+  const auto speed = RbfBasis<config::kSpeedKernels>::make(config::kAlphaX);
+  auto check = [](const auto& basis, double x) {
+    constexpr int n = int(std::decay_t<decltype(basis)>::Vector::RowsAtCompileTime);
+    typename std::decay_t<decltype(basis)>::Vector phi;
+    basis.normalised(x, phi);
+    long double psi[n], sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const long double d = (long double)x - basis.centres(i);
+      psi[i] = std::exp(-(long double)basis.widths(i) * d * d);
+      sum += psi[i];
+    }
+    for (int i = 0; i < n; ++i) DOUBLES_EQUAL(double(psi[i] / sum), phi(i), 2e-15);
+    DOUBLES_EQUAL(1.0, phi.sum(), 1e-15);
+  };
+  for (int k = 0; k <= 20000; ++k) {
+    const double x = k / 20000.0;
+    check(shape, x);
+    check(speed, x);
+  }
+  for (double x : {-0.05, -1.0, 1.05, 3.0}) {
+    RbfBasis<kN>::Vector phi;
+    shape.normalised(x, phi);
+    DOUBLES_EQUAL(1.0, phi.sum(), 1e-15);
+    CHECK(phi.minCoeff() >= 0.0);
+  }
 }

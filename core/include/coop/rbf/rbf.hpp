@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "coop/config.hpp"
 #include "coop/math/types.hpp"
@@ -29,6 +30,9 @@ struct RbfBasis {
 
   Vector centres;
   Vector widths;
+
+  /// Kernels further than this in exponent from the nearest one are not evaluated (normalised()).
+  static constexpr Scalar kDroppedExponent = Scalar(40);
 
   /// Centres and widths by the documented rule for phase decay alpha_x.
   static RbfBasis make(Scalar alpha_x) noexcept {
@@ -50,17 +54,33 @@ struct RbfBasis {
     }
   }
 
-  /// Normalised basis phi_i(x) = psi_i / sum psi. The sum is never 0 for x in [0, 1] with this rule;
-  /// a vanishing sum (x far outside) falls back to the nearest kernel, so the result always sums to 1.
+  /// Normalised basis phi_i(x) = psi_i / sum psi (eq. 7, 8, 10). Computed from the exponents
+  /// e_i = h_i (x - c_i)^2 shifted by the smallest one, phi_i = exp(e_min - e_i) / sum_k exp(e_min - e_k),
+  /// which is the same ratio without underflow anywhere. Kernels with e_i - e_min > kDroppedExponent are
+  /// not evaluated: each is below e^-40 = 4e-18 of the largest term (which is 1), so together they are
+  /// below the sum's rounding and change phi by less than 1e-16. That skips the exp() of all but the
+  /// kernels near x (4-10 of 25 with this rule's widths). Always sums to 1; a non-finite x gives the
+  /// nearer end kernel.
   void normalised(Scalar x, Vector& phi) const noexcept {
-    kernels(x, phi);
-    const Scalar s = phi.sum();
-    if (s > Scalar(1e-300)) {
-      phi /= s;
-    } else {
-      phi.setZero();
-      phi(x >= centres(int(K - 1)) ? 0 : int(K - 1)) = Scalar(1);
+    Vector e;
+    Scalar e_min = std::numeric_limits<Scalar>::infinity();
+    for (std::size_t i = 0; i < K; ++i) {
+      const Scalar d = x - centres(int(i));
+      e(int(i)) = widths(int(i)) * d * d;
+      if (e(int(i)) < e_min) e_min = e(int(i));
     }
+    if (!(e_min < std::numeric_limits<Scalar>::infinity())) {  // x is NaN or infinite
+      phi.setZero();
+      phi(x >= centres(int(K - 1)) ? 0 : int(K - 1)) = Scalar(1);  // +inf: the first, -inf and NaN: the last
+      return;
+    }
+    Scalar sum = Scalar(0);
+    for (std::size_t i = 0; i < K; ++i) {
+      const Scalar r = e(int(i)) - e_min;
+      phi(int(i)) = r <= kDroppedExponent ? std::exp(-r) : Scalar(0);
+      sum += phi(int(i));
+    }
+    phi /= sum;  // >= 1: the smallest exponent's term is exp(0)
   }
 
   /// sum(w_i psi_i(x)) / sum(psi_i(x)) (eq. 7, 8, 10 without their extra factors).
