@@ -124,11 +124,19 @@ TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
   // repetition 1 with nobody pushing: the robot replays the skill
   std::size_t worst = 0;
   double max_rel_err = 0;
+  Mat3 last_K = Mat3::Zero();
+  bool has_last_K = false;
   const int ticks = cooperate(*r, [&](Rig& rr) {
     max_rel_err = std::max(max_rel_err, rr.out.task.e_rp.norm());
-    // along the path the stiffness is k_a,z at every tick
+    // along the path the stiffness is k_a,z at every tick of real motion (|v| >= eps_v, where (33) defines
+    // the frame); below it the DMP's velocity direction may turn faster than K_ap's bounded step follows
+    const StiffnessParams& sp = rr.controller.params().stiffness;
     const Vec3 t = rr.out.R_bp.col(2);
-    DOUBLES_EQUAL(rr.controller.params().stiffness.k_az, t.dot(rr.out.K_ap * t), 1e-6);
+    if (rr.out.v_a >= sp.eps_v) DOUBLES_EQUAL(sp.k_az, t.dot(rr.out.K_ap * t), 1e-6);
+    // and K_ap never changes by more than max_rate dt from one tick to the next
+    if (has_last_K) CHECK((rr.out.K_ap - last_K).norm() <= sp.max_rate * rr.controller.params().control.dt * (1 + 1e-9));
+    last_K = rr.out.K_ap;
+    has_last_K = true;
     return Vec3(Vec3::Zero());
   }, &worst);
   CHECK(worst <= config::kEncodeSamplesPerSlice);

@@ -192,6 +192,10 @@ nlohmann::json summary_json(const ExperimentResult& r) {
   j["initial_stiffness_Npm"] = r.initial_stiffness_Npm;
   j["demonstration_duration_s"] = r.demonstration_duration_s;
   j["preferred_duration_s"] = r.preferred_duration_s;
+  j["max_stiffness_step_Npm"] = r.law.max_stiffness_step_Npm;
+  j["max_torque_rate_Nm_per_s"] = r.law.max_torque_rate_Nm_per_s;
+  j["min_absolute_damping_ratio"] =
+      r.law.min_absolute_damping_ratio ? nlohmann::json(*r.law.min_absolute_damping_ratio) : nlohmann::json(nullptr);
   j["relearn_repetitions"] = r.relearn_repetitions ? nlohmann::json(*r.relearn_repetitions) : nlohmann::json(nullptr);
   j["sloppy_final_error_m"] = {
       {"learned", r.sloppy_final_error_learned_m ? nlohmann::json(*r.sloppy_final_error_learned_m) : nlohmann::json(nullptr)},
@@ -237,6 +241,10 @@ struct Rig {
   std::unique_ptr<Controller> ctrl;
   hal::ControlCycle cycle{hal::BackgroundSchedule::kBeforeEachTick};  // the cycle of the run (deterministic schedule)
   CoWorkerOutput cw_out;
+  LawReport law;            // over every tick of the run
+  bool has_previous_tick = false;
+  Mat3 K_ap_previous = Mat3::Zero();
+  Vec14 tau_previous = Vec14::Zero();
   double t = 0;  // simulated time [s]
   bool commanding = false;  // the port has applied the controller's torque since the start-up
   std::string error;
@@ -256,6 +264,45 @@ Vec3 skill_goal_hole(const Rig& r, const Skill& skill) {
   const Mat3 R_a = to_rotation_matrix(skill.absolute.g_o);
   const Mat3 R_plate = R_a * r.scene.model.object_in_tcp[0].R;
   return skill.absolute.g_p + R_plate * r.scene.plate.hole_center_plate;
+}
+
+/// Damping ratio of M e'' + D e' + K e = 0 as LawReport documents it; none when K or M is not positive definite.
+std::optional<double> damping_ratio(const Mat3& M, const Mat3& K, const Mat3& D) {
+  const Eigen::LLT<Mat3> llt_M(M);
+  if (llt_M.info() != Eigen::Success) return std::nullopt;
+  const Mat3 L_inv = llt_M.matrixL().solve(Mat3::Identity());
+  const Mat3 K_t = L_inv * K * L_inv.transpose(), D_t = L_inv * D * L_inv.transpose();
+  const Eigen::SelfAdjointEigenSolver<Mat3> es_K(0.5 * (K_t + K_t.transpose()));
+  if (es_K.info() != Eigen::Success || !(es_K.eigenvalues().minCoeff() > 0)) return std::nullopt;
+  const Mat3 K_t_inv_quarter =
+      es_K.eigenvectors() * es_K.eigenvalues().array().pow(-0.25).matrix().asDiagonal() * es_K.eigenvectors().transpose();
+  const Mat3 Z = 0.5 * K_t_inv_quarter * D_t * K_t_inv_quarter;
+  const Eigen::SelfAdjointEigenSolver<Mat3> es_Z(0.5 * (Z + Z.transpose()));
+  return es_Z.eigenvalues().minCoeff();
+}
+
+/// The law's report of one tick (LawReport).
+void report_law(Rig& r) {
+  const ControllerOutput& o = r.cycle.output();
+  if (r.has_previous_tick) {
+    r.law.max_stiffness_step_Npm = std::max(r.law.max_stiffness_step_Npm, (o.K_ap - r.K_ap_previous).norm());
+    r.law.max_torque_rate_Nm_per_s =
+        std::max(r.law.max_torque_rate_Nm_per_s, (o.tau - r.tau_previous).cwiseAbs().maxCoeff() / kDt);
+  }
+  r.has_previous_tick = true;
+  r.K_ap_previous = o.K_ap;
+  r.tau_previous = o.tau;
+  if (o.state != ControllerState::kCooperating) return;
+  Mat3 M = Mat3::Identity();
+  if (r.ctrl->params().control.mode == StiffnessMode::kForce) {
+    Mat12 M_e;
+    if (!ok(r.ctrl->task_inertia(M_e))) return;
+    M = M_e.block<3, 3>(0, 0);
+  }
+  const std::optional<double> zeta = damping_ratio(M, o.K_ap, o.D_ap);
+  if (zeta && (!r.law.min_absolute_damping_ratio || *zeta < *r.law.min_absolute_damping_ratio)) {
+    r.law.min_absolute_damping_ratio = zeta;
+  }
 }
 
 /// One control period: the person's force (from `cw` when given), the controller, the plant.
@@ -286,6 +333,7 @@ bool tick(Rig& r, CoWorker* cw, const Vec3* carry_force = nullptr) {
   }
   (void)r.plant->set_plate_force(force);
   (void)r.cycle.control(*r.ctrl);
+  report_law(r);
   if (r.cycle.output().state == ControllerState::kFaulted) {
     r.error = std::string("controller faulted: ") + to_string(r.ctrl->last_error());
     return false;
@@ -729,6 +777,16 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
     char b[160];
     std::snprintf(b, sizeof b, "sloppy co-worker: final error %.1f mm with the learned skill, %.1f mm with the initial one",
                   1e3 * e_learned, 1e3 * e_initial);
+    say(b);
+  }
+  result.law = r.law;
+  {
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "law: largest stiffness step %.2f N/m per tick, largest torque rate %.0f Nm/s, smallest absolute "
+                  "damping ratio %s",
+                  r.law.max_stiffness_step_Npm, r.law.max_torque_rate_Nm_per_s,
+                  r.law.min_absolute_damping_ratio ? std::to_string(*r.law.min_absolute_damping_ratio).c_str() : "none");
     say(b);
   }
   result.transport_stats = r.transport->stats();

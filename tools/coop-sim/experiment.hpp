@@ -97,8 +97,22 @@ struct RepetitionResult {
   double min_joint_limit_margin_deg = 0;  ///< smallest distance of a joint to its limit (< 0: beyond)
 };
 
+/// What the law did over the whole run (summary.json's top-level keys, docs/experiment.md "The law's report").
+struct LawReport {
+  /// Largest Frobenius norm of the change of K_ap between two consecutive ticks, every state [N/m].
+  double max_stiffness_step_Npm = 0;
+  /// Largest |tau_i(k) - tau_i(k-1)| / dt of any joint, every state [Nm/s].
+  double max_torque_rate_Nm_per_s = 0;
+  /// Smallest damping ratio of the absolute translational impedance over the Cooperating ticks:
+  /// lambda_min(1/2 K~^-1/4 D~ K~^-1/4), K~ = L^-1 K_ap L^-T, D~ = L^-1 D_ap L^-T, M = L L^T the absolute
+  /// positional block of the law's task inertia M_e (force mode) or I (acceleration mode). For K~ and D~
+  /// with common eigenvectors it is the smallest modal damping ratio. None: no Cooperating tick.
+  std::optional<double> min_absolute_damping_ratio;
+};
+
 struct ExperimentResult {
   std::vector<RepetitionResult> repetitions;
+  LawReport law;
   double initial_stiffness_Npm = 0;
   double demonstration_duration_s = 0;
   double preferred_duration_s = 0;

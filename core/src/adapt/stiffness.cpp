@@ -1,24 +1,21 @@
 #include "coop/adapt/stiffness.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 namespace coop {
 
 namespace {
 bool positive_finite(Scalar v) noexcept { return std::isfinite(v) && v > Scalar(0); }
-Scalar step_toward(Scalar current, Scalar target, Scalar max_step) noexcept {
-  const Scalar d = target - current;
-  if (d > max_step) return current + max_step;
-  if (d < -max_step) return current - max_step;
-  return target;
-}
 }  // namespace
 
 Status validate(const StiffnessParams& p) noexcept {
   const bool good = positive_finite(p.k_ao) && positive_finite(p.k_az) && positive_finite(p.eps) &&
                     positive_finite(p.s0) && positive_finite(p.v0) && positive_finite(p.gamma1) &&
                     positive_finite(p.gamma2) && positive_finite(p.gamma3) && positive_finite(p.eps_v) &&
-                    positive_finite(p.eps_va) && positive_finite(p.max_rate) && positive_finite(p.k_min);
+                    positive_finite(p.eps_va) && positive_finite(p.max_rate) && positive_finite(p.k_min) &&
+                    positive_finite(p.eps_t) && p.eps_t <= p.eps_v &&
+                    (p.across_form == AcrossPathForm::kPrincipal || p.across_form == AcrossPathForm::kPathFrame);
   return good ? Status::kOk : Status::kInvalidArgument;
 }
 
@@ -44,26 +41,118 @@ void path_gains(const Mat3& R_bp, Scalar k_n, Scalar k_b, Scalar k_z, Mat3& K_ap
   D_ap = R_bp * (Scalar(2) * k.cwiseSqrt()).asDiagonal() * R_bp.transpose();     // (37), exact in the path frame
 }
 
+namespace {
+
+/// (34) for one variance: k_a,o rho / (s + eps), floored at k_min (a covariance is never negative: round-off
+/// below 0 is clamped).
+Scalar across_gain(const StiffnessParams& p, Scalar rho, Scalar variance) noexcept {
+  const Scalar k = p.k_ao * rho / ((variance > Scalar(0) ? variance : Scalar(0)) + p.eps);
+  return k < p.k_min ? p.k_min : k;
+}
+
+}  // namespace
+
+Mat3 target_stiffness(const StiffnessParams& p, const Mat3& R_bp, const Mat3& Sigma_ap, Scalar rho) noexcept {
+  const Vec3 t = R_bp.col(2);
+  Mat3 K = p.k_az * t * t.transpose();
+  if (p.across_form == AcrossPathForm::kPathFrame) {
+    Scalar k_n, k_b;
+    across_path_gains(p, R_bp, Sigma_ap, rho, k_n, k_b);
+    K.noalias() += k_n * R_bp.col(0) * R_bp.col(0).transpose() + k_b * R_bp.col(1) * R_bp.col(1).transpose();
+    return K;
+  }
+  // kPrincipal: S = E^T Sigma E on any orthonormal basis E = [n b] of the plane orthogonal to t; f(S) through
+  // its eigenvalues l1 >= l2 in closed form, f(S) = f(l2) I + (f(l1) - f(l2)) (S - l2 I) / (l1 - l2), which
+  // does not depend on the choice of E.
+  Eigen::Matrix<Scalar, 3, 2> E;
+  E.col(0) = R_bp.col(0);
+  E.col(1) = R_bp.col(1);
+  const Eigen::Matrix<Scalar, 2, 2> S = E.transpose() * symmetrised(Sigma_ap) * E;
+  const Scalar mean = Scalar(0.5) * (S(0, 0) + S(1, 1));
+  const Scalar radius = std::hypot(Scalar(0.5) * (S(0, 0) - S(1, 1)), S(0, 1));
+  Eigen::Matrix<Scalar, 2, 2> F;
+  if (radius > Scalar(1e-9) * p.eps) {
+    const Scalar l1 = mean + radius, l2 = mean - radius;
+    const Scalar f1 = across_gain(p, rho, l1), f2 = across_gain(p, rho, l2);
+    F = ((f1 - f2) / (Scalar(2) * radius)) * (S - l2 * Eigen::Matrix<Scalar, 2, 2>::Identity());
+    F.diagonal().array() += f2;
+  } else {  // isotropic across the path
+    F = across_gain(p, rho, mean) * Eigen::Matrix<Scalar, 2, 2>::Identity();
+  }
+  K.noalias() += E * F * E.transpose();
+  return symmetrised(K);
+}
+
+Scalar step_stiffness_matrix(Mat3& K, const Mat3& K_target, const Vec3* t, Scalar k_t, Scalar max_step) noexcept {
+  const Mat3 toward = K_target - K;
+  const Scalar dd = toward.squaredNorm();
+  const Scalar step2 = max_step * max_step;
+  if (dd <= step2) {  // the target is within reach: exactly it
+    K = K_target;
+    return std::sqrt(dd);
+  }
+  Mat3 step = toward;
+  {
+    if (t == nullptr) {
+      step *= max_step / std::sqrt(dd);
+    } else {
+      // S(a) = a (K_target - K) + (1 - a) c t t^T keeps t^T (K + S) t = k_t for every a (c = k_t - t^T K t, and
+      // t^T (K_target - K) t = c); ||S(a)||_F^2 = c^2 + a^2 (dd - c^2). The largest a within the bound, or, when
+      // even the tangent's correction alone does not fit, the whole step along t t^T.
+      const Vec3& u = *t;
+      const Scalar c = k_t - u.dot(K * u);
+      const Mat3 T = u * u.transpose();
+      if (c * c < step2) {
+        const Scalar a = std::sqrt((step2 - c * c) / (dd - c * c));
+        step = a * toward + ((Scalar(1) - a) * c) * T;
+      } else {
+        step = (c > Scalar(0) ? max_step : -max_step) * T;
+      }
+    }
+  }
+  K = symmetrised(Mat3(K + step));
+  return step.norm();
+}
+
+void floored_stiffness_and_damping(Mat3& K_ap, Scalar k_min, Mat3& D_ap) noexcept {
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(symmetrised(K_ap), Eigen::ComputeEigenvectors);
+  Vec3 k = es.eigenvalues();
+  const bool floored = k.minCoeff() < k_min;
+  for (int i = 0; i < 3; ++i) k(i) = k(i) < k_min ? k_min : k(i);
+  const Mat3& V = es.eigenvectors();
+  if (floored) K_ap = symmetrised(Mat3(V * k.asDiagonal() * V.transpose()));
+  D_ap = symmetrised(Mat3(V * (Scalar(2) * k.cwiseSqrt()).asDiagonal() * V.transpose()));  // (37)
+}
+
 void reset(StiffnessState& s, const StiffnessParams& p) noexcept {
   s = StiffnessState{};
   s.k_n = s.k_b = p.k_ao / (p.s0 + p.eps);
   path_gains(s.frame.R_bp, s.k_n, s.k_b, p.k_az, s.K_ap, s.D_ap);
 }
 
+void reset_from(StiffnessState& s, const StiffnessParams& p, const Mat3& K_ap_applied) noexcept {
+  reset(s, p);
+  if (!all_finite(K_ap_applied)) return;
+  s.K_ap = symmetrised(K_ap_applied);
+  floored_stiffness_and_damping(s.K_ap, p.k_min, s.D_ap);
+  s.k_n = s.frame.R_bp.col(0).dot(s.K_ap * s.frame.R_bp.col(0));
+  s.k_b = s.frame.R_bp.col(1).dot(s.K_ap * s.frame.R_bp.col(1));
+}
+
 Status update_stiffness(StiffnessState& s, const StiffnessParams& p, const Vec3& v, const Vec3& a,
                         const Mat3& Sigma_ap, Scalar dt) noexcept {
-  if (!v.allFinite() || !a.allFinite() || !Sigma_ap.allFinite() || !std::isfinite(dt) || dt <= Scalar(0)) {
+  if (!all_finite(v) || !all_finite(a) || !all_finite(Sigma_ap) || !std::isfinite(dt) || dt <= Scalar(0)) {
     return Status::kNonFinite;
   }
-  (void)update_path_frame(s.frame, v, a, p.eps_v, p.eps_va);  // (33), suspended when slow or straight
+  (void)update_path_frame(s.frame, v, a, p.eps_v, p.eps_va, p.eps_t);  // (33), suspended when slow or straight
   s.v_a = v.norm();
-  s.rho = speed_switch(p, s.v_a);
-  Scalar k_n_target, k_b_target;
-  across_path_gains(p, s.frame.R_bp, Sigma_ap, s.rho, k_n_target, k_b_target);
-  const Scalar max_step = p.max_rate * dt;
-  s.k_n = step_toward(s.k_n, k_n_target, max_step);
-  s.k_b = step_toward(s.k_b, k_b_target, max_step);
-  path_gains(s.frame.R_bp, s.k_n, s.k_b, p.k_az, s.K_ap, s.D_ap);
+  s.rho = speed_switch(p, s.v_a);  // (36)
+  const Mat3 K_target = target_stiffness(p, s.frame.R_bp, Sigma_ap, s.rho);  // (34)-(35)
+  const Vec3 t = s.frame.R_bp.col(2);
+  s.last_step = step_stiffness_matrix(s.K_ap, K_target, &t, p.k_az, p.max_rate * dt);
+  floored_stiffness_and_damping(s.K_ap, p.k_min, s.D_ap);  // (37)
+  s.k_n = s.frame.R_bp.col(0).dot(s.K_ap * s.frame.R_bp.col(0));
+  s.k_b = s.frame.R_bp.col(1).dot(s.K_ap * s.frame.R_bp.col(1));
   return Status::kOk;
 }
 

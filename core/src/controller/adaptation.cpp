@@ -60,8 +60,7 @@ Status update_unit(const ControllerModel& m, ControllerData& d, std::size_t max_
 
 namespace {
 
-/// Line 14: the motion has settled; swap the skill in (when the update succeeded), keep the gains the
-/// motion ended with (no step).
+/// Line 14: the motion has settled; swap the skill in (when the update succeeded) and hold.
 void finish_repetition(const ControllerModel& m, ControllerData& d, Status outcome) noexcept {
   if (ok(outcome)) {
     publish_candidate(d);  // l = l + 1, swapped at the boundary
@@ -74,10 +73,10 @@ void finish_repetition(const ControllerModel& m, ControllerData& d, Status outco
     r->w.setZero();
     r->w_dot.setZero();
   }
+  // Ready holds with the initial (isotropic by default) positional stiffness; the applied one ramps there
+  // from where the motion ended (apply_gains). The rotational gains stay as the motion ended.
   const Vec3 K_aq = d.gains.K_aq, D_aq = d.gains.D_aq;
   initial_gains(m, d.gains);
-  d.gains.K_ap = d.cooperation.stiffness.K_ap;
-  d.gains.D_ap = d.cooperation.stiffness.D_ap;
   d.gains.K_aq = K_aq;
   d.gains.D_aq = D_aq;
   d.state = ControllerState::kReady;

@@ -61,6 +61,8 @@ Status Controller::init(const BimanualModel& model, const ControllerParams& para
   reset(data_.cooperation.stiffness, model_.params.stiffness);
   reset(data_.cooperation.speed);
   initial_gains(model_, data_.gains);
+  data_.applied = data_.gains;
+  release_gains(data_);
   data_.learning.encoder.cancel();
   data_.learning.posted.store(0, std::memory_order_relaxed);  // init runs while no background step does
   data_.learning.idle.store(0, std::memory_order_release);
@@ -114,7 +116,15 @@ Status Controller::start_repetition() noexcept {
   CooperationData& c = data_.cooperation;
   c.sampler.reset(model_.params.dmp.alpha_x);
   reset(c.speed);
-  reset(c.stiffness, model_.params.stiffness);
+  reset_from(c.stiffness, model_.params.stiffness, data_.applied.K_ap);
+  // The path frame and the tangent of (38) start from the DMP's first non-zero velocity: from rest, v(dt) has
+  // the direction of z'(0) = alpha_z (beta_z (g_p - p) - 0) + f_p(x) (2).
+  {
+    Vec3 f_p, f_o;
+    dmp_forcing(r.absolute, r.absolute_state.x, f_p, f_o);
+    const DmpGains& k = r.absolute.gains;
+    (void)seed_path_frame(c.stiffness.frame, k.alpha_z * k.beta_z * (r.absolute.g_p - r.absolute_state.p) + f_p);
+  }
   c.orientation_factor.setOnes();
   c.p_al_prev = x.p_a;
   c.t_prev = c.stiffness.frame.R_bp.col(2);
@@ -233,6 +243,7 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
   const Status measured = measure(model_, data_, in);
   if (!ok(measured)) {  // gravity and joint damping on the last good model, from every state
     if (data_.state != ControllerState::kFaulted) fault(data_, measured);
+    release_gains(data_);
     ControlOutput co;
     const Vec14 qd_safe = in.qd.allFinite() ? Vec14(in.qd) : Vec14(Vec14::Zero());
     fallback_torque(data_.measured.arms[0], data_.measured.arms[1], qd_safe, model_.params.control, data_.control, co);
@@ -264,9 +275,11 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
     // beyond the paper: the null space keeps the joints out of their limit zones (joint_limits.hpp)
     if (!ok(joint_limit_torque(model_.model, in.q, p.joint_limits, data_.gains.null_space_torque)))
       data_.gains.null_space_torque.setZero();
-    out.status = control_tick(ms.arms[0], ms.arms[1], in.qd, data_.reference, data_.gains, p.control, data_.control, co);
+    const ImpedanceGains& gains = apply_gains(model_, data_);
+    out.status = control_tick(ms.arms[0], ms.arms[1], in.qd, data_.reference, gains, p.control, data_.control, co);
     if (out.status == Status::kFallback || out.status == Status::kNonFinite) fault(data_, out.status);
   } else {
+    release_gains(data_);
     fallback_torque(ms.arms[0], ms.arms[1], in.qd, p.control, data_.control, co);
   }
   fill_output(co, in, out);
@@ -284,9 +297,10 @@ void Controller::fill_output(const ControlOutput& co, const ControllerInput& in,
   out.nu = data_.running.absolute_out.nu;
   out.v_a = k.v_a;
   out.R_bp = k.frame.R_bp;
-  out.K_ap = data_.gains.K_ap;
+  out.K_ap = data_.applied.K_ap;
+  out.D_ap = data_.applied.D_ap;
   out.k_path = (out.R_bp.transpose() * out.K_ap * out.R_bp).diagonal();
-  out.K_aq = data_.gains.K_aq;
+  out.K_aq = data_.applied.K_aq;
   out.joint_limit_margin = joint_limit_margin(model_.model, in.q);
   out.reference = data_.reference;
   out.last_error = data_.last_error;

@@ -19,6 +19,23 @@ void hold_here(const ControllerModel& m, ControllerData& d) noexcept {
   initial_gains(m, d.gains);
 }
 
+void release_gains(ControllerData& d) noexcept {
+  d.applied.K_ap.setZero();
+  d.applied.D_ap.setZero();
+}
+
+const ImpedanceGains& apply_gains(const ControllerModel& m, ControllerData& d) noexcept {
+  ImpedanceGains& a = d.applied;
+  Mat3 K = a.K_ap;
+  a = d.gains;
+  (void)step_stiffness_matrix(K, d.gains.K_ap, nullptr, Scalar(0), m.params.stiffness.max_rate * m.params.control.dt);
+  if (K != d.gains.K_ap) {  // ramping toward the state's stiffness
+    a.K_ap = K;
+    if (d.state != ControllerState::kDemonstrating) a.D_ap = Scalar(2) * spd_sqrt(K);  // (37)
+  }
+  return a;
+}
+
 void fault(ControllerData& d, Status why) noexcept {
   d.last_error = why;
   cancel_job(d);

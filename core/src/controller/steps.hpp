@@ -14,6 +14,12 @@ namespace coop::controller_step {
 void initial_gains(const ControllerModel& m, ImpedanceGains& g) noexcept;
 /// Hold the measured pose of the last tick with the initial gains.
 void hold_here(const ControllerModel& m, ControllerData& d) noexcept;
+/// The gains of this tick (ControllerData::applied): the state's gains with K_ap moved toward them by one
+/// bounded step (step_stiffness_matrix, max_rate dt) from the last tick's applied K_ap.
+const ImpedanceGains& apply_gains(const ControllerModel& m, ControllerData& d) noexcept;
+/// The law is not running (Idle, Faulted, the fallback torque): no task stiffness or damping is applied, so
+/// the next law tick ramps from zero.
+void release_gains(ControllerData& d) noexcept;
 /// Enter Faulted with `why` as the last error; pending learning work is dropped.
 void fault(ControllerData& d, Status why) noexcept;
 /// End a motion or the learning as abort() does: hold here, Ready (a skill exists) or Idle.

@@ -32,10 +32,45 @@ Mat3 frame_from_tangent(const Vec3& t) noexcept {
 
 }  // namespace
 
-bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar eps_v, Scalar eps_va) noexcept {
+namespace {
+
+/// The tangent follows t while n and b are kept: n re-orthogonalised against t (parallel transport), or b
+/// when n is nearly along t. Exactly the old frame when t did not change.
+void follow_tangent(PathFrame& frame, const Vec3& t) noexcept {
+  if (!frame.has_frame) {
+    frame.R_bp = frame_from_tangent(t);
+    frame.has_frame = true;
+    return;
+  }
+  const Vec3 n_old = frame.R_bp.col(0);
+  const Vec3 b_old = frame.R_bp.col(1);
+  Vec3 n = n_old - n_old.dot(t) * t;
+  Vec3 b;
+  if (n.norm() > Scalar(0.5)) {
+    n.normalize();
+    b = t.cross(n);
+  } else {
+    b = (b_old - b_old.dot(t) * t).normalized();
+    n = b.cross(t);
+  }
+  frame.R_bp.col(0) = n;
+  frame.R_bp.col(1) = b;
+  frame.R_bp.col(2) = t;
+}
+
+}  // namespace
+
+bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar eps_v, Scalar eps_va,
+                       Scalar eps_t) noexcept {
   // eq. (33): t = v/|v|, b = v x a / |v x a|, n = b x t; suspended for slow or straight motion.
   const Scalar vn = v.norm();
-  if (!(vn >= eps_v) || !v.allFinite() || !a.allFinite()) {  // also catches NaN
+  if (!std::isfinite(vn) || !a.allFinite()) {
+    frame.last_suspended = true;
+    return false;
+  }
+  if (!(vn >= eps_v)) {
+    // slow: the frame is kept, except that an existing frame's tangent keeps following v down to eps_t
+    if (frame.has_frame && vn >= eps_t && vn > Scalar(0)) follow_tangent(frame, v / vn);
     frame.last_suspended = true;
     return false;
   }
@@ -44,27 +79,8 @@ bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar ep
   const Scalar van = va.norm();
   if (!(van >= eps_va)) {
     // Straight motion: the normal is undefined, so n and b are kept (suspended) but the tangent
-    // follows v, so the direction of motion always gets the along-path stiffness. The kept n is
-    // re-orthogonalised against the current t (parallel transport); exactly the old frame on a line.
-    if (!frame.has_frame) {
-      frame.R_bp = frame_from_tangent(t);
-      frame.has_frame = true;
-    } else {
-      const Vec3 n_old = frame.R_bp.col(0);
-      const Vec3 b_old = frame.R_bp.col(1);
-      Vec3 n = n_old - n_old.dot(t) * t;
-      Vec3 b;
-      if (n.norm() > Scalar(0.5)) {
-        n.normalize();
-        b = t.cross(n);
-      } else {  // n nearly along the current tangent: transport b instead
-        b = (b_old - b_old.dot(t) * t).normalized();
-        n = b.cross(t);
-      }
-      frame.R_bp.col(0) = n;
-      frame.R_bp.col(1) = b;
-      frame.R_bp.col(2) = t;
-    }
+    // follows v, so the direction of motion always gets the along-path stiffness.
+    follow_tangent(frame, t);
     frame.last_suspended = true;
     return false;
   }
@@ -75,6 +91,15 @@ bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar ep
   frame.R_bp.col(2) = t;
   frame.has_frame = true;
   frame.last_suspended = false;
+  return true;
+}
+
+bool seed_path_frame(PathFrame& frame, const Vec3& t) noexcept {
+  const Scalar n = t.norm();
+  if (!(n > Scalar(0)) || !std::isfinite(n)) return false;
+  frame.R_bp = frame_from_tangent(t / n);
+  frame.has_frame = true;
+  frame.last_suspended = true;
   return true;
 }
 

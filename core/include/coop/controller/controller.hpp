@@ -53,6 +53,7 @@ struct ControllerOutput {
   Scalar v_a = 0.0;                          ///< commanded absolute speed |p_a,l'| [m/s]
   Mat3 R_bp = Mat3::Identity();              ///< path frame [n b t] in tau_b
   Mat3 K_ap = Mat3::Identity();              ///< absolute positional stiffness in tau_b
+  Mat3 D_ap = Mat3::Identity();              ///< absolute positional damping in tau_b
   Vec3 k_path = Vec3::Zero();                ///< diagonal of R_bp^T K_ap R_bp: (k_n, k_b, k_t)
   Vec3 K_aq = Vec3::Zero();                  ///< absolute rotational stiffness (diagonal, tau_b)
   Scalar joint_limit_margin = 0.0;           ///< smallest distance of a joint to its limit [rad] (< 0: beyond)
@@ -106,6 +107,10 @@ class Controller {
   [[nodiscard]] const PhaseSampler& sampler() const noexcept { return data_.cooperation.sampler; }
   [[nodiscard]] const DemoBuffer& absolute_demonstration() const noexcept { return data_.demonstration.absolute; }
   [[nodiscard]] Status last_error() const noexcept { return data_.last_error; }
+  /// The task-space inertia M_e (12 x 12, the law's own, damping floor included) of the last tick, for
+  /// reports and tests; kNotReady when the last tick did not compute the law. Not for the tick (O(12^3) when
+  /// the last tick took the Cholesky path).
+  [[nodiscard]] Status task_inertia(Mat12& M_e) const noexcept { return coop::task_inertia(data_.control, M_e); }
 
  private:
   void fill_output(const ControlOutput& co, const ControllerInput& in, ControllerOutput& out) const noexcept;

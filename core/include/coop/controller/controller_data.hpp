@@ -145,7 +145,11 @@ struct ControllerData {
   ReturnData ret{};
 
   BimanualReference reference{};  ///< what the law tracks this tick
-  ImpedanceGains gains{};         ///< with which gains
+  ImpedanceGains gains{};         ///< with which gains: the state's target
+  /// The gains the law applies: the state's `gains` with K_ap moved toward them by at most
+  /// StiffnessParams::max_rate dt per tick (Frobenius norm) and, while it ramps, D_ap = 2 sqrt(K_ap) (37)
+  /// of the applied K_ap (the demonstration keeps its damping). K_ap = D_ap = 0 while the law does not run.
+  ImpedanceGains applied{};
 };
 
 [[nodiscard]] inline const Skill& active_skill(const ControllerData& d) noexcept { return d.skills[d.active & 1u]; }

@@ -34,7 +34,15 @@ struct PathFrame {
 
 /// Update the path frame from the DMP's velocity v and acceleration a (eq. 33).
 /// Returns true when the frame was recomputed, false when suspended.
-bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar eps_v, Scalar eps_va) noexcept;
+/// eps_t <= eps_v: below eps_v, an existing frame's tangent still follows v/|v| (n and b kept, as on a
+/// straight line) while |v| >= eps_t; the default eps_t = infinity keeps the paper's whole-frame suspension.
+bool update_path_frame(PathFrame& frame, const Vec3& v, const Vec3& a, Scalar eps_v, Scalar eps_va,
+                       Scalar eps_t = std::numeric_limits<Scalar>::infinity()) noexcept;
+
+/// Start a frame from a known direction of motion t (e.g. a DMP's first non-zero velocity) before any real
+/// motion: t normalised, n and b completed as for straight motion, has_frame set so that the next slow ticks
+/// keep it instead of falling back to the identity. False (frame unchanged) when t is zero or not finite.
+bool seed_path_frame(PathFrame& frame, const Vec3& t) noexcept;
 
 /// Symmetrise: (A + A^T) / 2.
 [[nodiscard]] inline Mat3 symmetrised(const Mat3& A) noexcept { return Scalar(0.5) * (A + A.transpose()); }
