@@ -55,7 +55,7 @@ bool take(const nlohmann::json& j, const char* key, T& out, std::string& error) 
 const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check",
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "K_rp", "K_ap_initial", "v0",
-    "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "k_ao", "eps",
+    "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "k_ao", "eps",
     "gamma1", "gamma2", "gamma3", "lambda", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
     "coworker_max_force_N", "coworker_grip", "coworker_placement"};
 
@@ -85,6 +85,7 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "preferred_duration_s", s.preferred_duration_s, error) &&
       take(j, "demo_slowness", s.demo_slowness, error) && take(j, "dwell_s", s.dwell_s, error) &&
       take(j, "max_repetition_s", s.max_repetition_s, error) && take(j, "stiffness_mode", s.stiffness_mode, error) &&
+      take(j, "across_path_form", s.across_path_form, error) &&
       take(j, "k_ao", s.k_ao, error) && take(j, "eps", s.eps, error) && take(j, "gamma1", s.gamma1, error) &&
       take(j, "gamma2", s.gamma2, error) && take(j, "gamma3", s.gamma3, error) && take(j, "lambda", s.lambda, error) &&
       take(j, "joint_limit_gain", s.joint_limit_gain, error) &&
@@ -101,6 +102,10 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
   }
   if (!is_transport_name(s.transport)) {
     error = "transport must be one of sim, fri, can-fd, can-classic, ethercat-udp, ethercat-raw";
+    return false;
+  }
+  if (s.across_path_form != "principal" && s.across_path_form != "path-frame") {
+    error = "across_path_form must be \"principal\" or \"path-frame\"";
     return false;
   }
   if (s.stiffness_mode != "acceleration" && s.stiffness_mode != "force") {
@@ -154,6 +159,7 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"dwell_s", s.dwell_s},
                         {"max_repetition_s", s.max_repetition_s},
                         {"stiffness_mode", s.stiffness_mode},
+                        {"across_path_form", s.across_path_form},
                         {"k_ao", s.k_ao},
                         {"eps", s.eps},
                         {"gamma1", s.gamma1},
@@ -450,6 +456,7 @@ ControllerParams controller_params(const Scenario& sc) {
   p.joint_limits.gain = sc.joint_limit_gain;
   p.joint_limits.zone_rad = sc.joint_limit_zone_rad;
   p.control.mode = sc.stiffness_mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
+  p.stiffness.across_form = sc.across_path_form == "path-frame" ? AcrossPathForm::kPathFrame : AcrossPathForm::kPrincipal;
   // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
   p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;
   p.stiffness.k_az = sc.K_ap_initial;

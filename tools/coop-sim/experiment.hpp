@@ -47,6 +47,9 @@ struct Scenario {
   /// "force": K, D physical (N/m, Ns/m), the paper's numbers as a KUKA LWR's impedance means them (default,
   /// docs/experiment.md); "acceleration": the law's (24) literally, K in 1/s^2 times M_e (about 14 kg here).
   std::string stiffness_mode = "force";
+  /// (34)-(35) across the path (docs/adaptation.md): "principal" (f of the covariance block orthogonal to the
+  /// tangent, default) or "path-frame" (the paper's diagonal in the Frenet frame).
+  std::string across_path_form = "principal";
   double k_ao = 0.02;                   ///< k_a,o of (34) [N m]
   double eps = 1.0e-5;                  ///< epsilon of (34) [m^2]
   double gamma1 = 0.4, gamma2 = 0.2, gamma3 = 0.02;  ///< (36), docs/adaptation.md
