@@ -177,6 +177,50 @@ TEST(Repetition, CovarianceShrinksWhereRepetitionsAgreeAndStaysWhereTheyScatter)
   }
 }
 
+// (31) against its closed form: after one repetition with a known smooth deviation Delta p(s) (about 15 mm,
+// so that zeta Delta p Delta p^T and (1 - zeta) s_0 I are of the same size), the new covariance at every
+// inner grid point is (1 - zeta) s_0 I + zeta Delta p Delta p^T within 1 % (Frobenius; the fit of 25 kernels
+// and the (10 um)^2 floor are all that separate them). zeta^2, zeta and 1 - zeta swapped, or a |Delta p|-scaled
+// update each miss it by far more.
+TEST(Repetition, CovarianceUpdateIsEquationThirtyOne) {
+  Fixture& f = fx();
+  GridTrajectory grid = initial_grid();
+  CovarianceModel cov_p, cov_o;
+  const double s0 = 1.9e-4, zeta = 0.4;
+  cov_p.set_constant(s0);
+  cov_o.set_constant(1e-2);
+  auto delta = [](double s) { return Vec3(0.015 * std::cos(M_PI * s), 0.008 * std::sin(M_PI * s), 0.005); };
+  run_repetition(f, grid, [&](double s, PhaseTick& t) {
+    t.p_m = t.p_l + delta(s);
+    t.q_m = t.q_l;
+  });
+  apply_update(f, cov_p, cov_o, zeta, grid);
+  double worst = 0;
+  for (std::size_t k = kB / 20; k < kB - kB / 20; ++k) {
+    const double s = double(k) / double(kB - 1);
+    const Vec3 d = delta(s);
+    const Mat3 I = Mat3::Identity();
+    const Mat3 expected = (1 - zeta) * s0 * I + zeta * d * d.transpose();
+    const Mat3 got = cov_p.at_grid(f.table, k);
+    worst = std::max(worst, (got - expected).norm() / expected.norm());
+  }
+  CHECK(worst <= 0.01);  // 0.2 % measured
+  // the wrong readings are off by more than 10 % at some grid point each (26-36 % measured)
+  double far_swapped = 0, far_squared = 0, far_scaled = 0;
+  for (std::size_t k = kB / 20; k < kB - kB / 20; ++k) {
+    const double s = double(k) / double(kB - 1);
+    const Vec3 d = delta(s);
+    const Mat3 I = Mat3::Identity();
+    const Mat3 got = cov_p.at_grid(f.table, k);
+    far_swapped = std::max(far_swapped, (got - (zeta * s0 * I + (1 - zeta) * d * d.transpose())).norm() / got.norm());
+    far_squared = std::max(far_squared, (got - ((1 - zeta * zeta) * s0 * I + zeta * zeta * d * d.transpose())).norm() / got.norm());
+    far_scaled = std::max(far_scaled, (got - ((1 - zeta) * s0 * I + zeta * d.norm() * d * d.transpose())).norm() / got.norm());
+  }
+  CHECK(far_swapped > 0.1);
+  CHECK(far_squared > 0.1);
+  CHECK(far_scaled > 0.1);
+}
+
 TEST(Repetition, ZetaOutOfRangeAndIncompleteRepetitionAreRefused) {
   Fixture& f = fx();
   GridTrajectory grid = initial_grid();

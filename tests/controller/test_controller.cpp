@@ -149,6 +149,23 @@ TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
   CHECK((r->controller.skill().absolute.g_p - demo_skill.g_p).norm() < 0.01);
 }
 
+// (30) with a real deviation: the person pushes the plate sideways with a constant 2 N through the whole
+// repetition (about 2 cm against the 100 N/m across the path); the re-encoded goal is exactly
+// p_a,l + zeta (p_a,m - p_a,l) of the last grid point, a move of zeta times the centimetres measured.
+TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviation) {
+  auto r = make_rig();
+  demonstrate(*r);
+  go_back(*r);
+  const Vec3 g_before = r->controller.skill().absolute.g_p;
+  (void)cooperate(*r, [](Rig&) { return Vec3(0, 2.0, 0); });
+  const PhaseBinMean& last = r->controller.sampler().mean(PhaseSampler::kBins - 1);
+  const Vec3 delta_p = last.p_m - last.p_l;
+  CHECK(delta_p.norm() > 0.005);
+  const Vec3 expected_goal = last.p_l + r->controller.params().zeta * delta_p;
+  COOP_CHECK_NEAR_MAT(expected_goal, r->controller.skill().absolute.g_p, 1e-9);
+  CHECK((r->controller.skill().absolute.g_p - g_before).norm() > 0.5 * r->controller.params().zeta * delta_p.norm());
+}
+
 TEST(Controller, HoldingBackSlowsTheRepetitionAndTheNextOneIsLonger) {
   auto r = make_rig();
   demonstrate(*r);
