@@ -50,6 +50,8 @@ ControlParams unlimited() {
   ControlParams p;
   p.tau_max = Vec14::Constant(1e9);
   p.tau_rate_max = 0;
+  p.max_absolute_force_N = p.max_absolute_moment_Nm = INFINITY;
+  p.max_relative_force_N = p.max_relative_moment_Nm = INFINITY;
   return p;
 }
 
@@ -247,6 +249,8 @@ TEST(Impedance, SaturationClipsPerJoint) {
   c.ref.absolute.p += Vec3(1, 1, 1);
   ControlParams p;
   p.tau_rate_max = 0;
+  p.max_absolute_force_N = p.max_absolute_moment_Nm = INFINITY;  // per-joint clipping alone
+  p.max_relative_force_N = p.max_relative_moment_Nm = INFINITY;
   ControlData data;
   ControlOutput out;
   CHECK(control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, p, data, out) == Status::kSaturated);
@@ -262,6 +266,8 @@ TEST(Impedance, RateLimitBoundsTheTorqueStep) {
   Case c = random_case(rng);
   ControlParams p;
   p.tau_max = Vec14::Constant(1e6);
+  p.max_absolute_force_N = p.max_absolute_moment_Nm = INFINITY;  // the rate limit alone
+  p.max_relative_force_N = p.max_relative_moment_Nm = INFINITY;
   ControlData data;
   ControlOutput out;
   const Status s0 = control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, p, data, out);  // first tick: free
@@ -327,4 +333,84 @@ TEST(Impedance, NonPositiveDefiniteInertiaGivesFallback) {
   c.ref.absolute.q = Quat(0, 0, 0, 0);
   CHECK(control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, ControlParams{}, data, out) == Status::kBadQuaternion);
   CHECK(out.flags.fallback);
+}
+
+// The bounded task wrench: an absolute error far beyond what the bound allows (1 m at 50-80 N/m and a
+// relative error of 0.5 m at 800 N/m). In the force mode each task's wrench is scaled onto its bound with its
+// direction kept, the other task untouched when within its own; in the acceleration mode M_e times the
+// feedback is bounded by one common factor. The torque is then the law's for the scaled wrench, and an error
+// within the bounds changes nothing.
+TEST(Impedance, TaskWrenchIsScaledOntoItsBoundsWithItsDirectionKept) {
+  test::Rng rng(29);
+  for (StiffnessMode mode : {StiffnessMode::kForce, StiffnessMode::kAcceleration}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      Case c = random_case(rng);
+      c.ref.absolute.p = c.ref.absolute.p.normalized();  // errors of about a metre
+      ControlParams bounded = unlimited(), free = unlimited();
+      bounded.mode = free.mode = mode;
+      bounded.max_absolute_force_N = 60;
+      bounded.max_absolute_moment_Nm = 10;
+      bounded.max_relative_force_N = 40;
+      bounded.max_relative_moment_Nm = 10;
+      ControlData d_bounded, d_free;
+      ControlOutput o_bounded, o_free;
+      const Status s = control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, bounded, d_bounded, o_bounded);
+      const Status s_free = control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, free, d_free, o_free);
+      if (o_free.flags.damped) continue;  // near-singular random Jacobians: not this test's subject
+      CHECK(ok(s_free));
+      CHECK(s == Status::kSaturated);
+      CHECK(o_bounded.flags.wrench_limited);
+      CHECK(!o_free.flags.wrench_limited);
+      const Vec12& w = o_bounded.wrench;
+      const Vec12& w_free = o_free.wrench;
+      CHECK(w.segment<3>(0).norm() <= 60 * (1 + 1e-12));
+      CHECK(w.segment<3>(3).norm() <= 10 * (1 + 1e-12));
+      CHECK(w.segment<3>(6).norm() <= 40 * (1 + 1e-12));
+      CHECK(w.segment<3>(9).norm() <= 10 * (1 + 1e-12));
+      // the direction of each task's wrench is kept (uniform scaling)
+      for (int block = 0; block < 2; ++block) {
+        const Vec6 a = w.segment<6>(6 * block), b = w_free.segment<6>(6 * block);
+        if (b.norm() > 0) DOUBLES_EQUAL(1.0, a.dot(b) / (a.norm() * b.norm()), 1e-9);
+      }
+      if (mode == StiffnessMode::kAcceleration) {  // one factor for the whole wrench
+        const double scale = w.norm() / w_free.norm();
+        COOP_CHECK_NEAR_MAT(Vec12(scale * w_free), w, 1e-9 * w_free.norm());
+      }
+      // the torque is the law's with that wrench: tau_bounded - tau_free = J_e^T (w - w_free)
+      COOP_CHECK_NEAR_MAT(Vec14(d_free.ts.J_e.transpose() * (w - w_free)), Vec14(o_bounded.tau - o_free.tau),
+                          1e-8 * (1 + o_free.tau.norm()));
+    }
+  }
+  // within the bounds: bit for bit the unbounded law
+  Case c = random_case(rng);
+  c.ref.absolute = TaskReference{};
+  c.ref.relative = TaskReference{};
+  ControlData d0, d1;
+  ControlOutput o0, o1;
+  ControlParams p = unlimited();
+  p.max_absolute_force_N = p.max_relative_force_N = 1e6;
+  p.max_absolute_moment_Nm = p.max_relative_moment_Nm = 1e6;
+  (void)control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, unlimited(), d0, o0);
+  (void)control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, p, d1, o1);
+  CHECK(!o1.flags.wrench_limited);
+  CHECK(o0.tau == o1.tau);
+}
+
+TEST(Impedance, BadWrenchBoundsAndRatesAreRefused) {
+  CHECK(ok(validate(ControlParams{})));
+  for (int which = 0; which < 7; ++which) {
+    for (double bad : {0.0, -1.0, double(NAN), double(INFINITY)}) {
+      ControlParams p;
+      switch (which) {
+        case 0: p.max_absolute_force_N = bad; break;
+        case 1: p.max_absolute_moment_Nm = bad; break;
+        case 2: p.max_relative_force_N = bad; break;
+        case 3: p.max_relative_moment_Nm = bad; break;
+        case 4: p.dt = bad; break;
+        case 5: p.lambda_floor = bad; break;
+        default: p.tau_rate_max = (bad == 0.0) ? -5.0 : bad; break;  // 0 turns the rate limit off
+      }
+      CHECK(validate(p) == Status::kInvalidArgument);
+    }
+  }
 }

@@ -84,6 +84,8 @@ TEST(JointLimits, TheLawAppliesExactlyTheNullSpacePartOfTheTorque) {
     ControlParams params;
     params.tau_rate_max = 0;  // no rate limit between the two ticks, no saturation: the law alone
     params.tau_max.setConstant(1e9);
+    params.max_absolute_force_N = params.max_absolute_moment_Nm = INFINITY;
+    params.max_relative_force_N = params.max_relative_moment_Nm = INFINITY;
     BimanualReference ref;
     ControlData d0, d1;
     ControlOutput o0, o1;

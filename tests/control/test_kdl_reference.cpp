@@ -23,6 +23,8 @@ TEST(KdlReference, TickMatchesTheReferenceImplementation) {
   q0 << model.q_home[0], model.q_home[1];
   ControlParams params;
   params.tau_rate_max = 0;
+  params.max_absolute_force_N = params.max_absolute_moment_Nm = INFINITY;  // the reference has no wrench bound
+  params.max_relative_force_N = params.max_relative_moment_Nm = INFINITY;
   {  // facing grasps: nominal relative rotation from q_home
     std::array<ArmKinDyn, 2> a;
     CHECK(compute_bimanual_tick(model, md, q0, Vec14::Zero(), a) == Status::kOk);

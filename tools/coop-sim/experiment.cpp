@@ -200,6 +200,8 @@ nlohmann::json summary_json(const ExperimentResult& r) {
   j["preferred_duration_s"] = r.preferred_duration_s;
   j["max_stiffness_step_Npm"] = r.law.max_stiffness_step_Npm;
   j["max_torque_rate_Nm_per_s"] = r.law.max_torque_rate_Nm_per_s;
+  j["wrench_limited_ticks"] = r.law.wrench_limited_ticks;
+  j["torque_limited_ticks"] = r.law.torque_limited_ticks;
   j["min_absolute_damping_ratio"] =
       r.law.min_absolute_damping_ratio ? nlohmann::json(*r.law.min_absolute_damping_ratio) : nlohmann::json(nullptr);
   j["relearn_repetitions"] = r.relearn_repetitions ? nlohmann::json(*r.relearn_repetitions) : nlohmann::json(nullptr);
@@ -295,6 +297,8 @@ void report_law(Rig& r) {
     r.law.max_torque_rate_Nm_per_s =
         std::max(r.law.max_torque_rate_Nm_per_s, (o.tau - r.tau_previous).cwiseAbs().maxCoeff() / kDt);
   }
+  if (o.flags.wrench_limited) ++r.law.wrench_limited_ticks;
+  if (o.flags.saturated || o.flags.rate_limited) ++r.law.torque_limited_ticks;
   r.has_previous_tick = true;
   r.K_ap_previous = o.K_ap;
   r.tau_previous = o.tau;
@@ -788,12 +792,14 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
   }
   result.law = r.law;
   {
-    char b[200];
+    char b[320];
     std::snprintf(b, sizeof b,
                   "law: largest stiffness step %.2f N/m per tick, largest torque rate %.0f Nm/s, smallest absolute "
-                  "damping ratio %s",
+                  "damping ratio %s, task wrench bounded in %llu ticks, torques clipped in %llu",
                   r.law.max_stiffness_step_Npm, r.law.max_torque_rate_Nm_per_s,
-                  r.law.min_absolute_damping_ratio ? std::to_string(*r.law.min_absolute_damping_ratio).c_str() : "none");
+                  r.law.min_absolute_damping_ratio ? std::to_string(*r.law.min_absolute_damping_ratio).c_str() : "none",
+                  static_cast<unsigned long long>(r.law.wrench_limited_ticks),
+                  static_cast<unsigned long long>(r.law.torque_limited_ticks));
     say(b);
   }
   result.transport_stats = r.transport->stats();

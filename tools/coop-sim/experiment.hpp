@@ -111,6 +111,10 @@ struct LawReport {
   /// positional block of the law's task inertia M_e (force mode) or I (acceleration mode). For K~ and D~
   /// with common eigenvectors it is the smallest modal damping ratio. None: no Cooperating tick.
   std::optional<double> min_absolute_damping_ratio;
+  /// Ticks whose task wrench was scaled to its bounds, and ticks with a joint torque clipped (tau_max or the
+  /// rate limit): the law's two limits, the second the last resort.
+  std::uint64_t wrench_limited_ticks = 0;
+  std::uint64_t torque_limited_ticks = 0;
 };
 
 struct ExperimentResult {

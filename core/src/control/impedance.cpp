@@ -75,7 +75,7 @@ void limit_and_store(Vec14& tau, const ControlParams& params, ControlData& data,
 }
 
 Status limited_status(const ControlFlags& flags) noexcept {
-  if (flags.saturated || flags.rate_limited) return Status::kSaturated;
+  if (flags.saturated || flags.rate_limited || flags.wrench_limited) return Status::kSaturated;
   if (flags.damped) return Status::kIllConditioned;
   return Status::kOk;
 }
@@ -84,6 +84,14 @@ Status limited_status(const ControlFlags& flags) noexcept {
 void rotation_errors(const Quat& q_d, const Quat& q, Quat& q_log, Vec3& e_q) noexcept {
   q_log = same_hemisphere(q, q_d);
   e_q = orientation_error(q_d, q);
+}
+
+/// The factor <= 1 that brings a force of norm f and a moment of norm m within their bounds.
+Scalar wrench_scale(Scalar f, Scalar f_max, Scalar m, Scalar m_max) noexcept {
+  Scalar s = Scalar(1);
+  if (f > f_max) s = f_max / f;
+  if (m > m_max && m_max / m < s) s = m_max / m;
+  return s;
 }
 
 /// y = M_e x through the last tick's factors.
@@ -265,6 +273,29 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   feedback.segment<3>(kRelPos) = gains.D_rp.cwiseProduct(log.e_rv) + gains.K_rp.cwiseProduct(log.e_rp);  // (26)
   feedback.segment<3>(kRelRot) = gains.D_rq.cwiseProduct(log.e_rw) + gains.K_rq.cwiseProduct(log.e_rq);  // (27)
 
+  // --- bounded task wrench (docs/control.md): per task in the force mode, one factor in the acceleration mode
+  {
+    const bool force_mode = params.mode == StiffnessMode::kForce;
+    const Vec12 w = force_mode ? feedback : apply_task_inertia(data, feedback);
+    const Scalar s_a = wrench_scale(w.segment<3>(kAbsPos).norm(), params.max_absolute_force_N,
+                                    w.segment<3>(kAbsRot).norm(), params.max_absolute_moment_Nm);
+    const Scalar s_r = wrench_scale(w.segment<3>(kRelPos).norm(), params.max_relative_force_N,
+                                    w.segment<3>(kRelRot).norm(), params.max_relative_moment_Nm);
+    out.wrench = w;
+    if (s_a < Scalar(1) || s_r < Scalar(1)) {
+      out.flags.wrench_limited = true;
+      if (force_mode) {
+        feedback.head<6>() *= s_a;
+        feedback.tail<6>() *= s_r;
+        out.wrench = feedback;
+      } else {
+        const Scalar s = s_a < s_r ? s_a : s_r;
+        feedback *= s;
+        out.wrench = s * w;
+      }
+    }
+  }
+
   // --- (23): tau = J_e^T M_e (X_c'' - J_e' theta' - J_e theta_0) + H_e theta_0 + h_e -------------------
   // H_e N theta_0 = H_e theta_0 - J_e^T M_e J_e theta_0 (= N^T H_e theta_0), folded into the one solve.
   Vec14 theta_0 = -gains.K_n.cwiseProduct(qdot);
@@ -297,6 +328,18 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   limit_and_store(tau, params, data, out.flags);
   out.tau = tau;
   return limited_status(out.flags);
+}
+
+Status validate(const ControlParams& p) noexcept {
+  auto positive = [](Scalar v) { return std::isfinite(v) && v > Scalar(0); };
+  const bool good = positive(p.max_absolute_force_N) && positive(p.max_absolute_moment_Nm) &&
+                    positive(p.max_relative_force_N) && positive(p.max_relative_moment_Nm) && positive(p.dt) &&
+                    std::isfinite(p.tau_rate_max) && p.tau_rate_max >= Scalar(0) && positive(p.lambda_floor) &&
+                    p.lambda_floor < Scalar(1) && std::isfinite(p.trigger_factor) && p.trigger_factor >= Scalar(1) &&
+                    all_finite(p.tau_max) && all_finite(p.fallback_damping) && (p.tau_max.array() > Scalar(0)).all() &&
+                    (p.fallback_damping.array() >= Scalar(0)).all() && all_finite(p.q_r_nominal.coeffs()) &&
+                    (p.mode == StiffnessMode::kForce || p.mode == StiffnessMode::kAcceleration);
+  return good ? Status::kOk : Status::kInvalidArgument;
 }
 
 ControlParams params_with_model_limits(const BimanualModel& model, const ControlParams& params) noexcept {

@@ -40,7 +40,7 @@ Status validate(const ControllerParams& p) noexcept {
     return Status::kInvalidArgument;
   }
   if (!(p.dmp.alpha_z > 0) || !(p.dmp.beta_z > 0) || !(p.dmp.alpha_x > 0)) return Status::kInvalidArgument;
-  if (!(p.control.dt > 0)) return Status::kInvalidArgument;
+  if (!ok(validate(p.control))) return Status::kInvalidArgument;
   if (!ok(validate(p.joint_limits))) return Status::kInvalidArgument;
   if (!ok(validate(p.orientation_stiffness))) return Status::kInvalidArgument;
   return Status::kOk;
@@ -291,6 +291,8 @@ void Controller::fill_output(const ControlOutput& co, const ControllerInput& in,
   const StiffnessState& k = data_.cooperation.stiffness;
   out.tau = co.tau;
   out.task = co.task;
+  out.flags = co.flags;
+  out.wrench = co.wrench;
   out.state = data_.state;
   out.repetition = active_skill(data_).repetitions + 1;
   out.x = moving ? data_.running.absolute_out.x : data_.running.absolute_state.x;

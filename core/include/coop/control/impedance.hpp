@@ -100,7 +100,20 @@ struct ControlParams {
   Scalar dt = config::kControlPeriod_s;  ///< tick period [s] for the rate limit
   /// Joint damping of the safe fallback [Nm s/rad]: tau = g - fallback_damping .* theta'.
   Vec14 fallback_damping = Vec14::Constant(Scalar(5));
+  /// Bounds of the impedance's task wrench (24)-(27) before the joint mapping (docs/control.md "Bounded task
+  /// wrench"): the absolute task's force and moment, the relative task's (the squeeze between the hands). A
+  /// task whose wrench exceeds a bound is scaled uniformly (its direction kept) in the force mode; in the
+  /// acceleration mode the wrench is M_e times the feedback and the whole feedback is scaled by the smaller
+  /// factor. Per-joint clipping (tau_max) stays the last resort.
+  Scalar max_absolute_force_N = Scalar(60);
+  Scalar max_absolute_moment_Nm = Scalar(10);
+  Scalar max_relative_force_N = Scalar(40);
+  Scalar max_relative_moment_Nm = Scalar(10);
 };
+
+/// Every bound and rate positive and finite (the rate limit may be 0: off), trigger_factor >= 1, the floor
+/// in (0, 1): else kInvalidArgument.
+[[nodiscard]] Status validate(const ControlParams& params) noexcept;
 
 /// Task-space state and errors of one tick, for logging and for the adaptation.
 struct TaskSpaceLog {
@@ -119,6 +132,7 @@ struct ControlFlags {
   bool damped = false;         ///< M_e was computed with the eigenvalue floor
   bool saturated = false;      ///< at least one joint torque was clipped to tau_max
   bool rate_limited = false;   ///< at least one joint torque was clipped by the rate limit
+  bool wrench_limited = false; ///< the task wrench was scaled to its bounds (ControlParams::max_*)
 };
 
 struct ControlOutput {
@@ -126,6 +140,7 @@ struct ControlOutput {
   TaskSpaceLog task;
   Vec12 xdd_c = Vec12::Zero(); ///< X_c'' of (24)-(27) (kForce: X_d'' + M_e^-1 (D e' + K e))
   Scalar lambda_min_scaled = Scalar(0);  ///< smallest eigenvalue of the scaled M_e^-1 (estimate on the cheap path)
+  Vec12 wrench = Vec12::Zero(); ///< the impedance's task wrench after its bounds: [F_a m_a F_r m_r] [N, Nm]
   ControlFlags flags;
 };
 

@@ -60,6 +60,8 @@ struct ControllerOutput {
   BimanualReference reference;               ///< desired absolute and relative motion
   TaskSpaceLog task;                         ///< measured task state and errors
   bool learning_pending = false;             ///< a learning job is posted and not yet done by the background
+  ControlFlags flags;                        ///< the law's limits this tick: task wrench bounded, torques clipped
+  Vec12 wrench = Vec12::Zero();              ///< the impedance's task wrench after its bounds [N, Nm]
   Status status = Status::kOk;               ///< the tick's status (kFallback etc.)
   Status last_error = Status::kOk;           ///< the last failure that changed the state
 };
