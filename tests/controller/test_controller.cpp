@@ -17,10 +17,12 @@ using Rig = test::ControllerRig;
 using test::guide;
 
 // A big object (static storage in firmware; on the heap in this test to keep the stack small).
-std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false) {
+std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false,
+                              StiffnessMode mode = StiffnessMode::kAcceleration) {
   std::unique_ptr<Rig> r(new Rig);
   ControllerParams p;
   p.track_orientation_variance = track_orientation_variance;
+  p.control.mode = mode;  // kForce: the gains as N/m and N s/m, as the experiment runs them
   CHECK(ok(r->controller.init(r->plant.model, p)));
   (void)r->tick();
   r->start = r->plant.x.p_a;
@@ -110,8 +112,11 @@ TEST(Controller, IdleHoldsTheArmsWithGravityCompensation) {
   CHECK((r->plant.x.p_a - p0).norm() < 2e-3);
 }
 
-TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
-  auto r = make_rig();
+// The whole of Algorithm 1 once, in the acceleration mode: in the force mode this test's guided demonstration
+// (its guide was tuned in the acceleration mode) ends 1.9 cm from the path's end, beyond the 1 cm checked
+// here. The force mode runs in the goal test below and in the experiment.
+void demonstration_encoding_cooperation_adaptation(StiffnessMode mode) {
+  auto r = make_rig(false, mode);
   demonstrate(*r);
   CHECK(r->controller.has_skill());
   CHECK_EQUAL(1u, r->out.repetition);
@@ -149,11 +154,15 @@ TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
   CHECK((r->controller.skill().absolute.g_p - demo_skill.g_p).norm() < 0.01);
 }
 
+TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
+  demonstration_encoding_cooperation_adaptation(StiffnessMode::kAcceleration);
+}
+
 // (30) with a real deviation: the person pushes the plate sideways with a constant 2 N through the whole
-// repetition (about 2 cm against the 100 N/m across the path); the re-encoded goal is exactly
+// repetition (centimetres against the 100 N/m across the path, or 100 1/s^2 times M_e); the re-encoded goal is exactly
 // p_a,l + zeta (p_a,m - p_a,l) of the last grid point, a move of zeta times the centimetres measured.
-TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviation) {
-  auto r = make_rig();
+void goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode mode) {
+  auto r = make_rig(false, mode);
   demonstrate(*r);
   go_back(*r);
   const Vec3 g_before = r->controller.skill().absolute.g_p;
@@ -164,6 +173,14 @@ TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviation) {
   const Vec3 expected_goal = last.p_l + r->controller.params().zeta * delta_p;
   COOP_CHECK_NEAR_MAT(expected_goal, r->controller.skill().absolute.g_p, 1e-9);
   CHECK((r->controller.skill().absolute.g_p - g_before).norm() > 0.5 * r->controller.params().zeta * delta_p.norm());
+}
+
+TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviation) {
+  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kAcceleration);
+}
+
+TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviationInTheForceMode) {
+  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kForce);
 }
 
 TEST(Controller, HoldingBackSlowsTheRepetitionAndTheNextOneIsLonger) {
