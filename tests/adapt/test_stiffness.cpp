@@ -205,13 +205,14 @@ TEST(Stiffness, AcrossPathFollowsVarianceInThePathFrame) {
   // path along base x, bending toward +y: n = +y, b = +z, t = +x
   const Vec3 v(0.3, 0, 0), a(0, 1.0, 0);
   const Mat3 R_bp = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
-  // variance small along y (the normal), large along z (the binormal), huge along the path (ignored)
-  const Mat3 Sigma = Vec3(1e-1, 1e-6, 1e-3).asDiagonal();
+  // variance small along y (the normal), larger along z (the binormal), huge along the path (ignored)
+  const Mat3 Sigma = Vec3(1e-1, 1e-6, 1e-4).asDiagonal();
   Scalar k_n, k_b;
   const Scalar rho = speed_switch(p, v.norm());
   across_path_gains(p, R_bp, Sigma, rho, k_n, k_b);
   DOUBLES_EQUAL(p.k_ao * rho / (1e-6 + p.eps), k_n, 1e-9);
-  DOUBLES_EQUAL(p.k_ao * rho / (1e-3 + p.eps), k_b, 1e-9);
+  DOUBLES_EQUAL(p.k_ao * rho / (1e-4 + p.eps), k_b, 1e-9);
+  CHECK(k_b > p.k_min);  // not the floor
   // and the tick builds exactly that once the rate limit has been waited out
   StiffnessState s;
   reset(s, p);

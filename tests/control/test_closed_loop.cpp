@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "coop/adapt/stiffness.hpp"
 #include "coop/control/impedance.hpp"
 #include "coop/control/joint_limits.hpp"
 #include "coop/math/linalg.hpp"
@@ -24,7 +25,8 @@ constexpr int kSubsteps = 4;
 double predicted_settling_2pct(double K) { return 5.8339 / std::sqrt(K); }
 
 struct Sim {
-  BimanualModel model = make_default_bimanual_model();
+  BimanualModel model = make_default_bimanual_model();  ///< the controller's
+  BimanualModel plant_model = model;                    ///< the plant's (the same unless a test changes it)
   BimanualData plant_data, ctrl_data;
   Vec14 q, qd = Vec14::Zero();
   ControlData data;
@@ -41,7 +43,7 @@ struct Sim {
 
   TaskCoordinates coordinates() {
     std::array<ArmKinDyn, 2> a;
-    CHECK(compute_bimanual_tick(model, plant_data, q, qd, a) == Status::kOk);
+    CHECK(compute_bimanual_tick(plant_model, plant_data, q, qd, a) == Status::kOk);
     TaskCoordinates x;
     CHECK(compute_task_coordinates(a[0].tcp, a[1].tcp, x, q_r_nominal) == Status::kOk);
     return x;
@@ -54,7 +56,7 @@ struct Sim {
     const double h = kDt / kSubsteps;
     for (int k = 0; k < kSubsteps; ++k) {
       std::array<ArmKinDyn, 2> a;
-      CHECK(compute_bimanual_tick(model, plant_data, q, qd, a) == Status::kOk);
+      CHECK(compute_bimanual_tick(plant_model, plant_data, q, qd, a) == Status::kOk);
       Vec14 rhs = tau;
       rhs.head<7>() += a[0].J.topRows<3>().transpose() * (0.5 * F_abs) - a[0].h;
       rhs.tail<7>() += a[1].J.topRows<3>().transpose() * (0.5 * F_abs) - a[1].h;
@@ -270,4 +272,33 @@ TEST(ClosedLoop, JointLimitTorqueMovesTheJointsOutOfTheZonesWithoutDisturbingThe
   CHECK(dq[1] > 0.05);
   CHECK(max_e_ap < 2e-3);               // the self-motion does not disturb the task (2 mm)
   CHECK(max_e_rp < 2e-4);
+}
+
+// The floor of the across-path stiffness is a decision (docs/adaptation.md, k_min): where the learning has left
+// the robot at its floor, K_ap = k_min I, a payload-model error of 0.1 kg (the plant carries 0.1 kg more than
+// the controller's model) sinks the plate by 0.1 kg g / k_min = 19.6 mm, and it comes to rest there, within the
+// documented 20 mm. (The damping here is critical for the plate's ~30 kg; the force mode, physical units.)
+TEST(ClosedLoop, APayloadModelErrorOfATenthOfAKilogramSagsAtMostTwoCentimetresAtTheStiffnessFloor) {
+  Sim sim;
+  RigidBodyInertia heavier = sim.model.object;
+  heavier.mass += 0.1;
+  CHECK(ok(set_carried_object(sim.plant_model, heavier, sim.model.object_in_tcp[0], sim.model.object_in_tcp[1],
+                              sim.model.share_arm1)));
+  const TaskCoordinates x0 = sim.coordinates();
+  const BimanualReference ref = reference_at(x0);
+  ControlParams params;
+  params.mode = StiffnessMode::kForce;
+  ImpedanceGains gains = force_mode_gains();
+  const double k_min = StiffnessParams{}.k_min;
+  gains.K_ap = k_min * Mat3::Identity();
+  gains.D_ap = 2.0 * std::sqrt(k_min * 30.0) * Mat3::Identity();
+  for (int i = 0; i < 10000; ++i) CHECK(ok(sim.tick(ref, gains, params)) || sim.out.flags.rate_limited);
+  const TaskCoordinates x = sim.coordinates();
+  const double g = -sim.model.arm[0].gravity_b.z();
+  const double predicted = 0.1 * g / k_min;
+  const double sag = x0.p_a.z() - x.p_a.z();
+  DOUBLES_EQUAL(predicted, sag, 0.05 * predicted);
+  CHECK(sag <= 0.020);
+  CHECK(std::hypot(x.p_a.x() - x0.p_a.x(), x.p_a.y() - x0.p_a.y()) < 0.1 * sag);  // it sinks straight down
+  CHECK(sim.out.task.v_a.norm() < 1e-4);  // at rest
 }

@@ -158,15 +158,17 @@ TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
   demonstration_encoding_cooperation_adaptation(StiffnessMode::kAcceleration);
 }
 
-// (30) with a real deviation: the person pushes the plate sideways with a constant 2 N through the whole
-// repetition (centimetres against the 100 N/m across the path, or 100 1/s^2 times M_e); the re-encoded goal is exactly
+// (30) with a real deviation: the person pushes the plate sideways with a constant force through the whole
+// repetition (centimetres of deviation); the re-encoded goal is exactly
 // p_a,l + zeta (p_a,m - p_a,l) of the last grid point, a move of zeta times the centimetres measured.
 void goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode mode) {
   auto r = make_rig(false, mode);
   demonstrate(*r);
   go_back(*r);
   const Vec3 g_before = r->controller.skill().absolute.g_p;
-  (void)cooperate(*r, [](Rig&) { return Vec3(0, 2.0, 0); });
+  // a push of centimetres in either mode: 2 N against ~100 N/m, 20 N against ~100 1/s^2 times M_e
+  const double push_N = mode == StiffnessMode::kForce ? 2.0 : 20.0;
+  (void)cooperate(*r, [&](Rig&) { return Vec3(0, push_N, 0); });
   const PhaseBinMean& last = r->controller.sampler().mean(PhaseSampler::kBins - 1);
   const Vec3 delta_p = last.p_m - last.p_l;
   CHECK(delta_p.norm() > 0.005);

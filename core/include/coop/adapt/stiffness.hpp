@@ -42,7 +42,7 @@ struct StiffnessParams {
   /// never jumps when the motion speeds up again; the stiffness follows a turning tangent within the rate.
   Scalar eps_t = 1.0e-6;
   Scalar max_rate = 20000.0;  ///< [N/m/s]: bound on the Frobenius norm of the change of K_ap per second
-  Scalar k_min = 1.0;        ///< [N/m]: floor of the across-path gains and of K_ap's eigenvalues
+  Scalar k_min = 50.0;       ///< [N/m]: floor of the across-path gains and of K_ap's eigenvalues
   AcrossPathForm across_form = AcrossPathForm::kPrincipal;
 };
 
