@@ -16,6 +16,7 @@
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
 #include "coop/hal/sim/sim_robot_port.hpp"
+#include "coop/math/linalg.hpp"
 #include "coop/math/quaternion.hpp"
 #include "coop/hal/posix/periodic_pacer.hpp"
 #include "transports.hpp"
@@ -280,12 +281,12 @@ std::optional<double> damping_ratio(const Mat3& M, const Mat3& K, const Mat3& D)
   if (llt_M.info() != Eigen::Success) return std::nullopt;
   const Mat3 L_inv = llt_M.matrixL().solve(Mat3::Identity());
   const Mat3 K_t = L_inv * K * L_inv.transpose(), D_t = L_inv * D * L_inv.transpose();
-  const Eigen::SelfAdjointEigenSolver<Mat3> es_K(0.5 * (K_t + K_t.transpose()));
+  const Eigen::SelfAdjointEigenSolver<Mat3> es_K(symmetrised(K_t));
   if (es_K.info() != Eigen::Success || !(es_K.eigenvalues().minCoeff() > 0)) return std::nullopt;
   const Mat3 K_t_inv_quarter =
       es_K.eigenvectors() * es_K.eigenvalues().array().pow(-0.25).matrix().asDiagonal() * es_K.eigenvectors().transpose();
   const Mat3 Z = 0.5 * K_t_inv_quarter * D_t * K_t_inv_quarter;
-  const Eigen::SelfAdjointEigenSolver<Mat3> es_Z(0.5 * (Z + Z.transpose()));
+  const Eigen::SelfAdjointEigenSolver<Mat3> es_Z(symmetrised(Z));
   return es_Z.eigenvalues().minCoeff();
 }
 

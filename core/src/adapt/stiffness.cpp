@@ -7,6 +7,19 @@ namespace coop {
 
 namespace {
 bool positive_finite(Scalar v) noexcept { return std::isfinite(v) && v > Scalar(0); }
+
+/// (34) for one variance: k_a,o rho / (s + eps), floored at k_min (a covariance is never negative: round-off
+/// below 0 is clamped).
+Scalar across_gain(const StiffnessParams& p, Scalar rho, Scalar variance) noexcept {
+  const Scalar k = p.k_ao * rho / ((variance > Scalar(0) ? variance : Scalar(0)) + p.eps);
+  return k < p.k_min ? p.k_min : k;
+}
+
+/// k_n = n^T K_ap n and k_b = b^T K_ap b of the applied stiffness in the current frame.
+void record_path_gains(StiffnessState& s) noexcept {
+  s.k_n = s.frame.R_bp.col(0).dot(s.K_ap * s.frame.R_bp.col(0));
+  s.k_b = s.frame.R_bp.col(1).dot(s.K_ap * s.frame.R_bp.col(1));
+}
 }  // namespace
 
 Status validate(const StiffnessParams& p) noexcept {
@@ -28,11 +41,8 @@ void across_path_gains(const StiffnessParams& p, const Mat3& R_bp, const Mat3& S
   // (35): Sigma in path coordinates; only its n-n and b-b entries are used by (34).
   const Scalar s_nn = R_bp.col(0).dot(Sigma_ap * R_bp.col(0));
   const Scalar s_bb = R_bp.col(1).dot(Sigma_ap * R_bp.col(1));
-  // (34); a covariance is never negative, round-off below 0 is clamped.
-  k_n = p.k_ao * rho / ((s_nn > Scalar(0) ? s_nn : Scalar(0)) + p.eps);
-  k_b = p.k_ao * rho / ((s_bb > Scalar(0) ? s_bb : Scalar(0)) + p.eps);
-  if (k_n < p.k_min) k_n = p.k_min;
-  if (k_b < p.k_min) k_b = p.k_min;
+  k_n = across_gain(p, rho, s_nn);  // (34)
+  k_b = across_gain(p, rho, s_bb);
 }
 
 void path_gains(const Mat3& R_bp, Scalar k_n, Scalar k_b, Scalar k_z, Mat3& K_ap, Mat3& D_ap) noexcept {
@@ -40,17 +50,6 @@ void path_gains(const Mat3& R_bp, Scalar k_n, Scalar k_b, Scalar k_z, Mat3& K_ap
   K_ap = R_bp * k.asDiagonal() * R_bp.transpose();                              // (34)
   D_ap = R_bp * (Scalar(2) * k.cwiseSqrt()).asDiagonal() * R_bp.transpose();     // (37), exact in the path frame
 }
-
-namespace {
-
-/// (34) for one variance: k_a,o rho / (s + eps), floored at k_min (a covariance is never negative: round-off
-/// below 0 is clamped).
-Scalar across_gain(const StiffnessParams& p, Scalar rho, Scalar variance) noexcept {
-  const Scalar k = p.k_ao * rho / ((variance > Scalar(0) ? variance : Scalar(0)) + p.eps);
-  return k < p.k_min ? p.k_min : k;
-}
-
-}  // namespace
 
 Mat3 target_stiffness(const StiffnessParams& p, const Mat3& R_bp, const Mat3& Sigma_ap, Scalar rho) noexcept {
   const Vec3 t = R_bp.col(2);
@@ -91,23 +90,21 @@ Scalar step_stiffness_matrix(Mat3& K, const Mat3& K_target, const Vec3* t, Scala
     K = K_target;
     return std::sqrt(dd);
   }
-  Mat3 step = toward;
-  {
-    if (t == nullptr) {
-      step *= max_step / std::sqrt(dd);
+  Mat3 step;
+  if (t == nullptr) {
+    step = (max_step / std::sqrt(dd)) * toward;
+  } else {
+    // S(a) = a (K_target - K) + (1 - a) c t t^T keeps t^T (K + S) t = k_t for every a (c = k_t - t^T K t, and
+    // t^T (K_target - K) t = c); ||S(a)||_F^2 = c^2 + a^2 (dd - c^2). The largest a within the bound, or, when
+    // even the tangent's correction alone does not fit, the whole step along t t^T.
+    const Vec3& u = *t;
+    const Scalar c = k_t - u.dot(K * u);
+    const Mat3 T = u * u.transpose();
+    if (c * c < step2) {
+      const Scalar a = std::sqrt((step2 - c * c) / (dd - c * c));
+      step = a * toward + ((Scalar(1) - a) * c) * T;
     } else {
-      // S(a) = a (K_target - K) + (1 - a) c t t^T keeps t^T (K + S) t = k_t for every a (c = k_t - t^T K t, and
-      // t^T (K_target - K) t = c); ||S(a)||_F^2 = c^2 + a^2 (dd - c^2). The largest a within the bound, or, when
-      // even the tangent's correction alone does not fit, the whole step along t t^T.
-      const Vec3& u = *t;
-      const Scalar c = k_t - u.dot(K * u);
-      const Mat3 T = u * u.transpose();
-      if (c * c < step2) {
-        const Scalar a = std::sqrt((step2 - c * c) / (dd - c * c));
-        step = a * toward + ((Scalar(1) - a) * c) * T;
-      } else {
-        step = (c > Scalar(0) ? max_step : -max_step) * T;
-      }
+      step = (c > Scalar(0) ? max_step : -max_step) * T;
     }
   }
   K = symmetrised(Mat3(K + step));
@@ -135,8 +132,7 @@ void reset_from(StiffnessState& s, const StiffnessParams& p, const Mat3& K_ap_ap
   if (!all_finite(K_ap_applied)) return;
   s.K_ap = symmetrised(K_ap_applied);
   floored_stiffness_and_damping(s.K_ap, p.k_min, s.D_ap);
-  s.k_n = s.frame.R_bp.col(0).dot(s.K_ap * s.frame.R_bp.col(0));
-  s.k_b = s.frame.R_bp.col(1).dot(s.K_ap * s.frame.R_bp.col(1));
+  record_path_gains(s);
 }
 
 Status update_stiffness(StiffnessState& s, const StiffnessParams& p, const Vec3& v, const Vec3& a,
@@ -149,10 +145,9 @@ Status update_stiffness(StiffnessState& s, const StiffnessParams& p, const Vec3&
   s.rho = speed_switch(p, s.v_a);  // (36)
   const Mat3 K_target = target_stiffness(p, s.frame.R_bp, Sigma_ap, s.rho);  // (34)-(35)
   const Vec3 t = s.frame.R_bp.col(2);
-  s.last_step = step_stiffness_matrix(s.K_ap, K_target, &t, p.k_az, p.max_rate * dt);
+  (void)step_stiffness_matrix(s.K_ap, K_target, &t, p.k_az, p.max_rate * dt);
   floored_stiffness_and_damping(s.K_ap, p.k_min, s.D_ap);  // (37)
-  s.k_n = s.frame.R_bp.col(0).dot(s.K_ap * s.frame.R_bp.col(0));
-  s.k_b = s.frame.R_bp.col(1).dot(s.K_ap * s.frame.R_bp.col(1));
+  record_path_gains(s);
   return Status::kOk;
 }
 

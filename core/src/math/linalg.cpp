@@ -30,10 +30,6 @@ Mat3 frame_from_tangent(const Vec3& t) noexcept {
   return R;
 }
 
-}  // namespace
-
-namespace {
-
 /// The tangent follows t while n and b are kept: n re-orthogonalised against t (parallel transport), or b
 /// when n is nearly along t. Exactly the old frame when t did not change.
 void follow_tangent(PathFrame& frame, const Vec3& t) noexcept {

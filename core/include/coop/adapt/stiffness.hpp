@@ -81,7 +81,6 @@ struct StiffnessState {
   PathFrame frame;
   Scalar k_n = 100.0;  ///< n^T K_ap n and b^T K_ap b of the applied stiffness [N/m]
   Scalar k_b = 100.0;
-  Scalar last_step = 0.0;  ///< Frobenius norm of the last change of K_ap [N/m]
   Scalar rho = 1.0;
   Scalar v_a = 0.0;
   Mat3 K_ap = Mat3::Identity() * 100.0;
@@ -90,7 +89,7 @@ struct StiffnessState {
 
 /// Reset to the initial gains k_a,o / (s_0 + eps) across and k_a,z along (identity frame).
 void reset(StiffnessState& state, const StiffnessParams& params) noexcept;
-/// Reset the frame, speed and step, and start the stiffness from the applied K_ap (a repetition begins where
+/// Reset the frame and speed, and start the stiffness from the applied K_ap (a repetition begins where
 /// the holding gains are, so it never steps).
 void reset_from(StiffnessState& state, const StiffnessParams& params, const Mat3& K_ap_applied) noexcept;
 

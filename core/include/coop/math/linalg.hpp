@@ -91,10 +91,6 @@ void symmetric_eigen_jacobi(const Eigen::Matrix<Scalar, N, N>& A_in, Eigen::Matr
   lambda = A.diagonal();
 }
 
-}  // namespace coop
-
-namespace coop {
-
 /// True when every coefficient of m is finite. One multiply-add per coefficient and one comparison at the
 /// end: 0 * x is (+-)0 for a finite x and NaN for +-inf or NaN, and a sum of (+-)0 is (+-)0. Cheaper on the
 /// control tick than a compare and branch per coefficient (Eigen's allFinite), with the same answer.
