@@ -4,6 +4,7 @@
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
+#include <Eigen/Eigenvalues>
 #include <cstdio>
 
 #include "coop/adapt/stiffness.hpp"
@@ -210,6 +211,66 @@ TEST(ClosedLoop, AnisotropicAbsoluteStiffness) {
   CHECK(std::fabs(along_stiff - f / 400) <= 0.02 * f / 400);
   CHECK(std::fabs(d.dot(R.col(2))) <= 0.01 * f / 400);
   CHECK(along_soft / along_stiff > 9.0);
+}
+
+namespace {
+
+struct ReleaseResponse {
+  double overshoot = 0;     ///< largest excursion past the reference, opposite to the initial offset, / |e0|
+  double settle_s = 0;      ///< |e| stays below 2 % of |e0| after this time
+  double min_ratio = 1e9;   ///< smallest modal damping ratio of the absolute position block over the run
+};
+
+/// The plate held 2 cm off its reference across the path, then released to the stiffest learned impedance
+/// (K_ap = 2000 N/m, the across-path cap k_a,o / eps) in the force mode.
+ReleaseResponse release_from_an_offset(ForceModeDamping damping) {
+  Sim sim;
+  const TaskCoordinates x0 = sim.coordinates();
+  BimanualReference ref = reference_at(x0);
+  const Vec3 e0 = Vec3(0.0, 0.02, 0.0);
+  ref.absolute.p += e0;
+  ImpedanceGains gains = force_mode_gains();
+  gains.K_ap = 2000.0 * Mat3::Identity();
+  gains.D_ap = 2.0 * spd_sqrt(gains.K_ap);  // (37) with a unit mass: what kGains applies
+  ControlParams params;
+  params.mode = StiffnessMode::kForce;
+  params.force_damping = damping;
+  ReleaseResponse r;
+  Settling settle;
+  for (int k = 0; k < 3000; ++k) {
+    const Status st = sim.tick(ref, gains, params);
+    CHECK(st == Status::kOk || st == Status::kSaturated);
+    const Vec3& e = sim.out.task.e_ap;
+    r.overshoot = std::max(r.overshoot, -e.dot(e0) / e0.squaredNorm());
+    settle.add(k * kDt, e.norm());
+    Mat12 M_e;
+    CHECK(ok(task_inertia(sim.data, M_e)));
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Mat3> modes(gains.K_ap, M_e.block<3, 3>(0, 0));
+    const Mat3& Phi = modes.eigenvectors();
+    const Mat3 modal = Phi.transpose() * sim.out.D_ap * Phi;
+    for (int i = 0; i < 3; ++i) r.min_ratio = std::min(r.min_ratio, modal(i, i) / (2.0 * std::sqrt(modes.eigenvalues()(i))));
+  }
+  r.settle_s = settle.t_settle;
+  return r;
+}
+
+}  // namespace
+
+// The force mode's damping from the task inertia (ForceModeDamping::kInertia): D = L (2 (L^-1 K L^-T)^1/2) L^T
+// per block of M_e. (37)'s D = 2 sqrt(K) is critical only for a unit mass: for the ~14 kg the absolute task moves it
+// gives a damping ratio of ~0.27 and a released plate overshoots by ~40 %.
+TEST(ClosedLoop, TheForceModesDampingFromTheTaskInertiaReleasesAnOffsetWithoutOvershoot) {
+  const ReleaseResponse inertia = release_from_an_offset(ForceModeDamping::kInertia);
+  const ReleaseResponse given = release_from_an_offset(ForceModeDamping::kGains);
+  std::printf("\n  release from 2 cm at 2000 N/m: damping from the inertia: overshoot %.1f %%, 2%% settling %.3f s, "
+              "ratio >= %.3f; (37) with unit mass: overshoot %.1f %%, settling %.3f s, ratio >= %.3f\n",
+              100 * inertia.overshoot, inertia.settle_s, inertia.min_ratio, 100 * given.overshoot, given.settle_s,
+              given.min_ratio);
+  CHECK(inertia.min_ratio >= 0.999);
+  CHECK(inertia.overshoot <= 0.02);    // critical: no mode overshoots (the 2 % allow the other tasks' coupling)
+  CHECK(inertia.settle_s <= 1.0);
+  CHECK(given.min_ratio < 0.4);        // the unit-mass reading is under-damped here ...
+  CHECK(given.overshoot > 0.2);        // ... and it shows
 }
 
 TEST(ClosedLoop, NonFiniteMeasurementGivesSafeTorque) {

@@ -175,7 +175,30 @@ TEST(Impedance, ForceModeGivesPhysicalStiffness) {
   Vec12 xdd_d;
   xdd_d << c.ref.absolute.a, c.ref.absolute.w_dot, c.ref.relative.a, c.ref.relative.w_dot;
   const Vec12 force = M_e * (out.xdd_c - xdd_d);
-  COOP_CHECK_NEAR_MAT(c.gains.D_ap * out.task.e_av + c.gains.K_ap * out.task.e_ap, force.head<3>(), 1e-8);
+  COOP_CHECK_NEAR_MAT(out.D_ap * out.task.e_av + c.gains.K_ap * out.task.e_ap, force.head<3>(), 1e-8);
+  COOP_CHECK_NEAR_MAT(out.D_rp * out.task.e_rv + c.gains.K_rp.cwiseProduct(out.task.e_rp), force.segment<3>(6), 1e-8);
+  // the damping from the inertia: the blocks without forming M_e equal M_e's, and D_b = modal_damping(M_b, K_b)
+  Mat3 blocks[4];
+  CHECK(ok(task_inertia_blocks(data, blocks)));
+  const Mat3 K_b[4] = {c.gains.K_ap, c.gains.K_aq.asDiagonal(), c.gains.K_rp.asDiagonal(), c.gains.K_rq.asDiagonal()};
+  const Mat3* D_b[4] = {&out.D_ap, &out.D_aq, &out.D_rp, &out.D_rq};
+  for (int b = 0; b < 4; ++b) {
+    const Mat3 M_b = M_e.block<3, 3>(3 * b, 3 * b);
+    COOP_CHECK_NEAR_MAT(M_b, blocks[b], 1e-10 * M_b.norm());
+    Mat3 D;
+    CHECK(modal_damping(M_b, K_b[b], 1.0, D));
+    COOP_CHECK_NEAR_MAT(D, *D_b[b], 1e-8 * D.norm());
+  }
+  // the gains' D as given with ForceModeDamping::kGains, and for D_ap when D_ap_given
+  p.force_damping = ForceModeDamping::kGains;
+  CHECK(control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, p, data, out) == Status::kOk);
+  COOP_CHECK_NEAR_MAT(c.gains.D_ap, out.D_ap, 0.0);
+  COOP_CHECK_NEAR_MAT(Mat3(c.gains.D_rq.asDiagonal()), out.D_rq, 0.0);
+  p.force_damping = ForceModeDamping::kInertia;
+  ImpedanceGains given = c.gains;
+  given.D_ap_given = true;
+  CHECK(control_tick(c.a1, c.a2, c.qd, c.ref, given, p, data, out) == Status::kOk);
+  COOP_CHECK_NEAR_MAT(c.gains.D_ap, out.D_ap, 0.0);
 }
 
 TEST(Impedance, NearSingularJacobianIsDampedAndBounded) {
@@ -239,6 +262,17 @@ TEST(Impedance, DampedInversionFloorsOnlySmallEigenvalues) {
   CHECK(control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, p, d2, o2) == Status::kOk);
   CHECK(d2.use_eigen);
   CHECK(!o2.flags.damped);
+  COOP_CHECK_NEAR_MAT(o1.tau, o2.tau, 1e-8 * (1 + o1.tau.norm()));
+  // the inertia's diagonal blocks agree between the two paths (Cholesky columns / explicit M_e)
+  Mat3 b1[4], b2[4];
+  CHECK(ok(task_inertia_blocks(d1, b1)) && ok(task_inertia_blocks(d2, b2)));
+  for (int b = 0; b < 4; ++b) COOP_CHECK_NEAR_MAT(b1[b], b2[b], 1e-8 * b1[b].norm());
+  // and so does the force mode's torque with the damping from them
+  p.mode = StiffnessMode::kForce;
+  CHECK(control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, p, d2, o2) == Status::kOk);
+  p.trigger_factor = ControlParams{}.trigger_factor;
+  CHECK(control_tick(c.a1, c.a2, c.qd, c.ref, c.gains, p, d1, o1) == Status::kOk);
+  CHECK(!d1.use_eigen);
   COOP_CHECK_NEAR_MAT(o1.tau, o2.tau, 1e-8 * (1 + o1.tau.norm()));
 }
 
@@ -396,9 +430,12 @@ TEST(Impedance, TaskWrenchIsScaledOntoItsBoundsWithItsDirectionKept) {
   CHECK(o0.tau == o1.tau);
 }
 
-TEST(Impedance, BadWrenchBoundsAndRatesAreRefused) {
+TEST(Impedance, BadWrenchBoundsRatesAndDampingRatiosAreRefusedByName) {
   CHECK(ok(validate(ControlParams{})));
-  for (int which = 0; which < 7; ++which) {
+  CHECK(invalid_parameter(ControlParams{}) == nullptr);
+  const char* const names[] = {"max_absolute_force_N", "max_absolute_moment_Nm", "max_relative_force_N",
+                               "max_relative_moment_Nm", "dt", "lambda_floor", "tau_rate_max", "damping_ratio"};
+  for (int which = 0; which < 8; ++which) {
     for (double bad : {0.0, -1.0, double(NAN), double(INFINITY)}) {
       ControlParams p;
       switch (which) {
@@ -408,9 +445,14 @@ TEST(Impedance, BadWrenchBoundsAndRatesAreRefused) {
         case 3: p.max_relative_moment_Nm = bad; break;
         case 4: p.dt = bad; break;
         case 5: p.lambda_floor = bad; break;
-        default: p.tau_rate_max = (bad == 0.0) ? -5.0 : bad; break;  // 0 turns the rate limit off
+        case 6: p.tau_rate_max = (bad == 0.0) ? -5.0 : bad; break;  // 0 turns the rate limit off
+        default: p.damping_ratio = bad; break;
       }
       CHECK(validate(p) == Status::kInvalidArgument);
+      STRCMP_EQUAL(names[which], invalid_parameter(p));
     }
   }
+  ControlParams p;
+  p.force_damping = static_cast<ForceModeDamping>(7);
+  STRCMP_EQUAL("force_damping", invalid_parameter(p));
 }

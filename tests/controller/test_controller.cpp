@@ -103,6 +103,25 @@ TEST(Controller, ForbiddenTransitionsAreRefused) {
   ControllerParams bad;
   bad.zeta = 1.5;
   CHECK(c.init(r->plant.model, bad) == Status::kInvalidArgument);
+  // the safety layer's parameters: each bad one refused, and the controller keeps the parameters it has
+  const ControllerParams before = c.params();
+  for (int which = 0; which < 6; ++which) {
+    ControllerParams p = before;
+    switch (which) {
+      case 0: p.stiffness.max_rate = -1.0; break;
+      case 1: p.stiffness.k_min = double(NAN); break;
+      case 2: p.control.damping_ratio = 0.0; break;
+      case 3: p.control.max_absolute_force_N = -60.0; break;
+      case 4: p.control.max_relative_moment_Nm = double(INFINITY); break;
+      default: p.control.tau_rate_max = -1000.0; break;
+    }
+    CHECK(c.init(r->plant.model, p) == Status::kInvalidArgument);
+    CHECK(c.state() == ControllerState::kIdle);
+    DOUBLES_EQUAL(before.stiffness.max_rate, c.params().stiffness.max_rate, 0.0);
+    DOUBLES_EQUAL(before.control.damping_ratio, c.params().control.damping_ratio, 0.0);
+    DOUBLES_EQUAL(before.control.max_absolute_force_N, c.params().control.max_absolute_force_N, 0.0);
+    DOUBLES_EQUAL(before.control.tau_rate_max, c.params().control.tau_rate_max, 0.0);
+  }
 }
 
 TEST(Controller, IdleHoldsTheArmsWithGravityCompensation) {

@@ -34,6 +34,48 @@ TEST(SpdSqrt, SquaresBackAndIsSymmetric) {
   COOP_CHECK_NEAR_MAT(Mat3::Zero(), spd_sqrt(Mat3::Zero()), 0.0);
 }
 
+TEST_GROUP(ModalDamping){};
+
+TEST(ModalDamping, EveryModeOfTheGeneralisedProblemGetsTheRatio) {
+  // Independent reference: the modes of K phi = w^2 M phi (Eigen's generalised solver, Phi^T M Phi = I). The
+  // damping is modal with ratio z exactly when Phi^T D Phi = diag(2 z w_i).
+  test::Rng rng(23);
+  for (int i = 0; i < 500; ++i) {
+    const Mat3 R_m = rng.quat().toRotationMatrix(), R_k = rng.quat().toRotationMatrix();
+    // a task inertia of 1..40 kg with its own axes, a stiffness of 50..2000 N/m with others
+    const Vec3 m(rng.uniform(1, 40), rng.uniform(1, 40), rng.uniform(1, 40));
+    const Vec3 k(rng.uniform(50, 2000), rng.uniform(50, 2000), rng.uniform(50, 2000));
+    const Mat3 M = R_m * m.asDiagonal() * R_m.transpose(), K = R_k * k.asDiagonal() * R_k.transpose();
+    const double z = rng.uniform(0.3, 2.0);
+    Mat3 D;
+    CHECK(modal_damping(M, K, z, D));
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Mat3> modes(K, M);
+    const Mat3& Phi = modes.eigenvectors();
+    const Vec3 w = modes.eigenvalues().cwiseSqrt();
+    const Mat3 modal = Phi.transpose() * D * Phi;
+    const Mat3 expected = (2.0 * z * w).asDiagonal();
+    CHECK((modal - expected).norm() <= 1e-9 * expected.norm());
+    COOP_CHECK_NEAR_MAT(Mat3(D.transpose()), D, 1e-12 * D.norm());
+  }
+}
+
+TEST(ModalDamping, ClosedFormsAndRefusals) {
+  // a point mass m: D = 2 z sqrt(k m); the unit mass: (37)'s 2 z sqrt(K); K = 0: no damping
+  Mat3 D;
+  CHECK(modal_damping(Mat3::Identity() * 14.0, Mat3::Identity() * 2000.0, 1.0, D));
+  COOP_CHECK_NEAR_MAT(Mat3(Mat3::Identity() * 2.0 * std::sqrt(2000.0 * 14.0)), D, 1e-9);
+  const Mat3 K = (Mat3() << 300, 40, -20, 40, 150, 10, -20, 10, 900).finished();
+  CHECK(modal_damping(Mat3::Identity(), K, 0.7, D));
+  COOP_CHECK_NEAR_MAT(Mat3(1.4 * spd_sqrt(K)), D, 1e-10);
+  CHECK(modal_damping(Mat3::Identity() * 3.0, Mat3::Zero(), 1.0, D));
+  COOP_CHECK_NEAR_MAT(Mat3::Zero(), D, 0.0);
+  // M not positive definite: refused, D unchanged
+  const Mat3 before = D = Mat3::Identity() * 7.0;
+  CHECK_FALSE(modal_damping(Mat3::Zero(), K, 1.0, D));
+  CHECK_FALSE(modal_damping(Vec3(1.0, -1.0, 1.0).asDiagonal(), K, 1.0, D));
+  COOP_CHECK_NEAR_MAT(before, D, 0.0);
+}
+
 TEST_GROUP(PathFrame){};
 
 namespace {

@@ -55,10 +55,10 @@ bool take(const nlohmann::json& j, const char* key, T& out, std::string& error) 
 
 const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check",
-    "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "K_rp", "K_ap_initial", "v0",
-    "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "k_ao", "eps",
+    "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "K_rp", "K_aq", "K_rq", "K_ap_initial", "v0",
+    "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "force_damping", "damping_ratio", "k_ao", "eps",
     "gamma1", "gamma2", "gamma3", "lambda", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
-    "coworker_max_force_N", "coworker_grip", "coworker_placement"};
+    "coworker_max_force_N", "coworker_grip", "coworker_placement", "release_phases"};
 
 }  // namespace
 
@@ -82,11 +82,12 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "sloppy_check", s.sloppy_check, error) && take(j, "realtime", s.realtime, error) &&
       take(j, "output_dir", s.output_dir, error) && take(j, "write_files", s.write_files, error) &&
       take(j, "csv_decimation", s.csv_decimation, error) && take(j, "zeta", s.zeta, error) &&
-      take(j, "K_rp", s.K_rp, error) && take(j, "K_ap_initial", s.K_ap_initial, error) && take(j, "v0", s.v0, error) &&
+      take(j, "K_rp", s.K_rp, error) && take(j, "K_aq", s.K_aq, error) && take(j, "K_rq", s.K_rq, error) && take(j, "K_ap_initial", s.K_ap_initial, error) && take(j, "v0", s.v0, error) &&
       take(j, "preferred_duration_s", s.preferred_duration_s, error) &&
       take(j, "demo_slowness", s.demo_slowness, error) && take(j, "dwell_s", s.dwell_s, error) &&
       take(j, "max_repetition_s", s.max_repetition_s, error) && take(j, "stiffness_mode", s.stiffness_mode, error) &&
-      take(j, "across_path_form", s.across_path_form, error) &&
+      take(j, "across_path_form", s.across_path_form, error) && take(j, "force_damping", s.force_damping, error) &&
+      take(j, "damping_ratio", s.damping_ratio, error) &&
       take(j, "k_ao", s.k_ao, error) && take(j, "eps", s.eps, error) && take(j, "gamma1", s.gamma1, error) &&
       take(j, "gamma2", s.gamma2, error) && take(j, "gamma3", s.gamma3, error) && take(j, "lambda", s.lambda, error) &&
       take(j, "joint_limit_gain", s.joint_limit_gain, error) &&
@@ -95,7 +96,8 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "coworker_stiffness_Npm", s.coworker_stiffness_Npm, error) &&
       take(j, "coworker_damping_Nspm", s.coworker_damping_Nspm, error) &&
       take(j, "coworker_max_force_N", s.coworker_max_force_N, error) &&
-      take(j, "coworker_grip", s.coworker_grip, error) && take(j, "coworker_placement", s.coworker_placement, error);
+      take(j, "coworker_grip", s.coworker_grip, error) && take(j, "coworker_placement", s.coworker_placement, error) &&
+      take(j, "release_phases", s.release_phases, error);
   if (!ok_all) return false;
   if (s.plant != "mujoco" && s.plant != "model") {
     error = "plant must be \"mujoco\" or \"model\"";
@@ -107,6 +109,14 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
   }
   if (s.across_path_form != "principal" && s.across_path_form != "path-frame") {
     error = "across_path_form must be \"principal\" or \"path-frame\"";
+    return false;
+  }
+  if (s.force_damping != "inertia" && s.force_damping != "gains") {
+    error = "force_damping must be \"inertia\" or \"gains\"";
+    return false;
+  }
+  if (!(s.damping_ratio > 0) || !std::isfinite(s.damping_ratio)) {
+    error = "damping_ratio must be positive and finite";
     return false;
   }
   if (s.stiffness_mode != "acceleration" && s.stiffness_mode != "force") {
@@ -128,10 +138,20 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
     error = "repetitions must be 1..100 and max_relearn_repetitions 0..100";
     return false;
   }
-  if (!(s.zeta >= 0 && s.zeta <= 1) || !(s.K_rp > 0) || !(s.K_ap_initial > 0) || !(s.v0 > 0) ||
+  if (!(s.zeta >= 0 && s.zeta <= 1) || !(s.K_rp > 0) || !(s.K_aq > 0) || !(s.K_rq > 0) || !std::isfinite(s.K_aq) || !std::isfinite(s.K_rq) || !(s.K_ap_initial > 0) || !(s.v0 > 0) ||
       !(s.preferred_duration_s > 0) || !(s.demo_slowness >= 1.5) || !(s.dwell_s >= 0) || !(s.max_repetition_s > 0) ||
       !std::isfinite(s.displacement_y_m) || s.csv_decimation < 1) {
     error = "scenario value out of range (zeta in [0,1], gains, v0, durations > 0, demo_slowness >= 1.5)";
+    return false;
+  }
+  for (double phase : s.release_phases) {
+    if (!(phase > 0 && phase < 1)) {
+      error = "release_phases: every phase must be in (0, 1)";
+      return false;
+    }
+  }
+  if (s.release_phases.size() > 100) {
+    error = "release_phases: at most 100";
     return false;
   }
   scenario = s;
@@ -153,6 +173,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"csv_decimation", s.csv_decimation},
                         {"zeta", s.zeta},
                         {"K_rp", s.K_rp},
+                        {"K_aq", s.K_aq},
+                        {"K_rq", s.K_rq},
                         {"K_ap_initial", s.K_ap_initial},
                         {"v0", s.v0},
                         {"preferred_duration_s", s.preferred_duration_s},
@@ -161,6 +183,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"max_repetition_s", s.max_repetition_s},
                         {"stiffness_mode", s.stiffness_mode},
                         {"across_path_form", s.across_path_form},
+                        {"force_damping", s.force_damping},
+                        {"damping_ratio", s.damping_ratio},
                         {"k_ao", s.k_ao},
                         {"eps", s.eps},
                         {"gamma1", s.gamma1},
@@ -174,7 +198,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"coworker_damping_Nspm", s.coworker_damping_Nspm},
                         {"coworker_max_force_N", s.coworker_max_force_N},
                         {"coworker_grip", s.coworker_grip},
-                        {"coworker_placement", s.coworker_placement}};
+                        {"coworker_placement", s.coworker_placement},
+                        {"release_phases", s.release_phases}};
 }
 
 nlohmann::json summary_json(const ExperimentResult& r) {
@@ -205,6 +230,22 @@ nlohmann::json summary_json(const ExperimentResult& r) {
   j["torque_limited_ticks"] = r.law.torque_limited_ticks;
   j["min_absolute_damping_ratio"] =
       r.law.min_absolute_damping_ratio ? nlohmann::json(*r.law.min_absolute_damping_ratio) : nlohmann::json(nullptr);
+  nlohmann::json releases = nlohmann::json::array();
+  for (const ReleaseResult& x : r.releases) {
+    releases.push_back({{"phase", x.phase},
+                        {"initial_offset_m", x.initial_offset_m},
+                        {"overshoot_ratio", x.overshoot_ratio},
+                        {"settle_s", x.settle_s},
+                        {"max_lag_m", x.max_lag_m},
+                        {"final_speed_mps", x.final_speed_mps},
+                        {"final_error_m", x.final_error_m},
+                        {"max_torque_ratio", x.max_torque_ratio},
+                        {"max_torque_rate_Nm_per_s", x.max_torque_rate_Nm_per_s},
+                        {"min_joint_limit_margin_deg", x.min_joint_limit_margin_deg},
+                        {"max_relative_position_error_m", x.max_relative_position_error_m},
+                        {"max_relative_orientation_error_deg", x.max_relative_orientation_error_deg}});
+  }
+  j["release"] = releases;
   j["relearn_repetitions"] = r.relearn_repetitions ? nlohmann::json(*r.relearn_repetitions) : nlohmann::json(nullptr);
   j["sloppy_final_error_m"] = {
       {"learned", r.sloppy_final_error_learned_m ? nlohmann::json(*r.sloppy_final_error_learned_m) : nlohmann::json(nullptr)},
@@ -451,6 +492,10 @@ ControllerParams controller_params(const Scenario& sc) {
   p.zeta = sc.zeta;
   p.gains.K_rp = Vec3::Constant(sc.K_rp);
   p.gains.D_rp = Vec3::Constant(2.0 * std::sqrt(sc.K_rp));
+  p.gains.K_aq = Vec3::Constant(sc.K_aq);
+  p.gains.D_aq = Vec3::Constant(2.0 * std::sqrt(sc.K_aq));
+  p.gains.K_rq = Vec3::Constant(sc.K_rq);
+  p.gains.D_rq = Vec3::Constant(2.0 * std::sqrt(sc.K_rq));
   p.stiffness.v0 = sc.v0;
   p.stiffness.k_ao = sc.k_ao;
   p.stiffness.eps = sc.eps;
@@ -462,6 +507,8 @@ ControllerParams controller_params(const Scenario& sc) {
   p.joint_limits.zone_rad = sc.joint_limit_zone_rad;
   p.control.mode = sc.stiffness_mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
   p.stiffness.across_form = sc.across_path_form == "path-frame" ? AcrossPathForm::kPathFrame : AcrossPathForm::kPrincipal;
+  p.control.force_damping = sc.force_damping == "gains" ? ForceModeDamping::kGains : ForceModeDamping::kInertia;
+  p.control.damping_ratio = sc.damping_ratio;
   // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
   p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;
   p.stiffness.k_az = sc.K_ap_initial;
@@ -547,9 +594,66 @@ bool return_to_start(Rig& r, const Scenario& sc, Recorder& rec) {
   return true;
 }
 
-/// One cooperative repetition (return, cooperate, adapt, dwell) with co-worker repetition `cw_index`.
+/// What the rest of a repetition does to the plate once the person has let go (ReleaseResult), tick by tick.
+class ReleaseMonitor {
+ public:
+  ReleaseMonitor(const Rig& rig, double phase) : rig_(rig) { res_.phase = phase; }
+  /// Called after each tick from the release on.
+  void record(const Vec14& tau_max) {
+    const ControllerOutput& o = rig_.cycle.output();
+    if (!started_) {
+      started_ = true;
+      res_.min_joint_limit_margin_deg = INFINITY;
+    } else {
+      res_.max_torque_rate_Nm_per_s = std::max(res_.max_torque_rate_Nm_per_s, (o.tau - tau_prev_).cwiseAbs().maxCoeff() / kDt);
+    }
+    tau_prev_ = o.tau;
+    if (t_stop_ < 0 && o.state == ControllerState::kReady) t_stop_ = rig_.t;
+    p_.push_back(o.task.p_a);
+    speed_.push_back(o.task.v_a.norm());
+    t_.push_back(rig_.t);
+    res_.max_lag_m = std::max(res_.max_lag_m, std::fabs(o.R_bp.col(2).dot(o.task.e_ap)));
+    res_.max_torque_ratio = std::max(res_.max_torque_ratio, o.tau.cwiseAbs().cwiseQuotient(tau_max).maxCoeff());
+    res_.min_joint_limit_margin_deg = std::min(res_.min_joint_limit_margin_deg, o.joint_limit_margin * 180.0 / kPi);
+    res_.max_relative_position_error_m = std::max(res_.max_relative_position_error_m, o.task.e_rp.norm());
+    res_.max_relative_orientation_error_deg = std::max(res_.max_relative_orientation_error_deg, o.task.e_rq.norm() * 180.0 / kPi);
+  }
+  /// After the last tick: the rest position is where the plate ended; overshoot and settling against it.
+  void finish() {
+    if (p_.empty()) return;
+    const Vec3 p_rest = p_.back();
+    const Vec3 d = p_rest - p_.front();
+    res_.initial_offset_m = d.norm();
+    if (res_.initial_offset_m > 0) {
+      const Vec3 u = d / res_.initial_offset_m;
+      for (const Vec3& p : p_) res_.overshoot_ratio = std::max(res_.overshoot_ratio, (p - p_rest).dot(u) / res_.initial_offset_m);
+    }
+    const double t_stop = t_stop_ >= 0 ? t_stop_ : t_.back();
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (speed_[i] >= kRestSpeed_mps) res_.settle_s = std::max(0.0, t_[i] - t_stop);
+    }
+    res_.final_speed_mps = speed_.back();
+  }
+  bool started() const { return started_; }
+  ReleaseResult& result() { return res_; }
+  /// The plate is at rest below this speed.
+  static constexpr double kRestSpeed_mps = 0.005;
+
+ private:
+  const Rig& rig_;
+  ReleaseResult res_;
+  bool started_ = false;
+  Vec14 tau_prev_ = Vec14::Zero();
+  double t_stop_ = -1;  ///< the reference came to rest (the controller Ready again)
+  std::vector<Vec3> p_;
+  std::vector<double> speed_, t_;
+};
+
+/// One cooperative repetition (return, cooperate, adapt, dwell) with co-worker repetition `cw_index`. With a
+/// release monitor the person lets go at its phase and the rest of the repetition (and the dwell) runs without
+/// the person's hand.
 bool cooperative_repetition(Rig& r, const Scenario& sc, CoWorker& cw, std::uint32_t cw_index,
-                            const std::string& csv_path, RepetitionResult& res) {
+                            const std::string& csv_path, RepetitionResult& res, ReleaseMonitor* release = nullptr) {
   Recorder rec(r, sc, csv_path);
   rec.set_coworker(&cw);
   if (!return_to_start(r, sc, rec)) return false;
@@ -563,9 +667,19 @@ bool cooperative_repetition(Rig& r, const Scenario& sc, CoWorker& cw, std::uint3
   }
   const double t0 = r.t;
   double t_coop_end = -1;
+  const Vec14 tau_max = r.ctrl->params().control.tau_max;
+  auto let_go = [&]() {  // the release phase progress reached (the phase of the last tick)
+    if (release == nullptr) return false;
+    if (release->started()) return true;
+    const ControllerOutput& o = r.cycle.output();
+    return o.state == ControllerState::kCooperating &&
+           std::log(1.0 / std::max(o.x, 1e-12)) / config::kAlphaX >= release->result().phase;
+  };
   while (r.ctrl->state() != ControllerState::kReady) {
-    if (!tick(r, &cw)) return false;
-    rec.record(true);
+    const bool released = let_go();
+    if (!tick(r, released ? nullptr : &cw)) return false;
+    rec.record(!released);
+    if (released) release->record(tau_max);
     if (t_coop_end < 0 && r.cycle.output().state != ControllerState::kCooperating) t_coop_end = r.t;
     if (r.t - t0 > sc.max_repetition_s) {
       r.error = "repetition did not finish within max_repetition_s";
@@ -573,10 +687,13 @@ bool cooperative_repetition(Rig& r, const Scenario& sc, CoWorker& cw, std::uint3
     }
   }
   if (t_coop_end < 0) t_coop_end = r.t;
-  const int dwell_ticks = int(std::lround(sc.dwell_s / kDt));
+  // after a release the plate is watched for at least 3 s once the reference is at rest (it settles within 2)
+  const int dwell_ticks = int(std::lround((release != nullptr ? std::max(sc.dwell_s, 3.0) : sc.dwell_s) / kDt));
   for (int i = 0; i < dwell_ticks; ++i) {
-    if (!tick(r, &cw)) return false;
-    rec.record(true);
+    const bool released = let_go();
+    if (!tick(r, released ? nullptr : &cw)) return false;
+    rec.record(!released);
+    if (released) release->record(tau_max);
   }
   cw.end_repetition();
   res.duration_s = t_coop_end - t0;
@@ -598,13 +715,15 @@ bool demonstrate(Rig& r, const Scenario& sc, CoWorker& cw, double& duration_s) {
     return false;
   }
   const double t0 = r.t;
+  // The person ends the demonstration once their intention has arrived and the plate has rested 0.5 s: the final
+  // placement push makes it creep near the 5 mm/s threshold, and a shorter rest would cut it or not by chance.
   double still_s = 0;
   while (true) {
     if (!tick(r, &cw)) return false;
     rec.record(true);
     const bool still = r.cw_out.finished && r.plant->state().plate_v_b.norm() < 0.005;
     still_s = still ? still_s + kDt : 0.0;
-    if (still_s >= 0.2) break;
+    if (still_s >= 0.5) break;
     if (r.t - t0 > sc.max_repetition_s) {
       r.error = "the demonstration did not end within max_repetition_s";
       return false;
@@ -670,7 +789,9 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
     }
     for (const auto& e : fs::directory_iterator(sc.output_dir)) {  // no stale logs of a longer run
       const std::string n = e.path().filename().string();
-      if (n.rfind("repetition_", 0) == 0 || n.rfind("sloppy_", 0) == 0) fs::remove(e.path(), ec);
+      if (n.rfind("repetition_", 0) == 0 || n.rfind("sloppy_", 0) == 0 || n.rfind("release_", 0) == 0) {
+        fs::remove(e.path(), ec);
+      }
     }
     std::ofstream f(fs::path(sc.output_dir) / "scenario.json");
     f << scenario_to_json(sc).dump(2) << "\n";
@@ -758,6 +879,31 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
     if (!run_rep(++index, false)) return fail("");
   }
   learned_skill = std::make_unique<Skill>(r.ctrl->skill());
+
+  for (std::size_t i = 0; i < sc.release_phases.size(); ++i) {
+    if (!ok(r.ctrl->reset_to_skill(*learned_skill))) return fail("letting go: reset_to_skill refused the learned skill");
+    ReleaseMonitor monitor(r, sc.release_phases[i]);
+    RepetitionResult res;
+    char name[64];
+    std::snprintf(name, sizeof name, "release_%02zu.csv", i + 1);
+    if (!cooperative_repetition(r, sc, *cw, std::uint32_t(sc.repetitions), rep_csv_path(sc, name), res, &monitor)) {
+      return fail("");
+    }
+    monitor.finish();
+    ReleaseResult& x = monitor.result();
+    x.final_error_m = horizontal_distance_to_rod(hole_position(r), r.rod_base);
+    result.releases.push_back(x);
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "let go at phase %.2f: offset %.1f mm, overshoot %.1f %%, settled after %.2f s, lag %.1f mm, final speed %.1f mm/s, "
+                  "final error %.1f mm, grip %.2f mm / %.2f deg",
+                  x.phase, 1e3 * x.initial_offset_m, 100 * x.overshoot_ratio, x.settle_s, 1e3 * x.max_lag_m, 1e3 * x.final_speed_mps,
+                  1e3 * x.final_error_m, 1e3 * x.max_relative_position_error_m, x.max_relative_orientation_error_deg);
+    say(line);
+  }
+  if (!sc.release_phases.empty() && !ok(r.ctrl->reset_to_skill(*learned_skill))) {
+    return fail("letting go: reset_to_skill refused the learned skill");
+  }
 
   if (sc.displacement_y_m != 0.0 && sc.max_relearn_repetitions > 0) {
     r.rod_base = r.scene.rod.base_b + Vec3(0.0, sc.displacement_y_m, 0.0);

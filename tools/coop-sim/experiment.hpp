@@ -42,6 +42,10 @@ struct Scenario {
   // --- the controller (paper values) ---
   double zeta = 0.4;                    ///< learning factor of (30)-(32)
   double K_rp = 800.0;                  ///< relative stiffness [paper's N/m]
+  /// Rotational stiffness of the absolute and the relative task [Nm/rad in the force mode, 1/s^2 in the
+  /// acceleration mode]; not in the paper (ImpedanceGains' defaults: like the positions).
+  double K_aq = 100.0;
+  double K_rq = 800.0;
   double K_ap_initial = 100.0;          ///< initial absolute stiffness [paper's N/m]
   double v0 = 0.1;                      ///< speed threshold of (36) [m/s]
   /// "force": K, D physical (N/m, Ns/m), the paper's numbers as a KUKA LWR's impedance means them (default,
@@ -50,6 +54,10 @@ struct Scenario {
   /// (34)-(35) across the path (docs/adaptation.md): "principal" (f of the covariance block orthogonal to the
   /// tangent, default) or "path-frame" (the paper's diagonal in the Frenet frame).
   std::string across_path_form = "principal";
+  /// The force mode's damping (docs/control.md): "inertia" (per block of the task inertia with the modal ratio
+  /// damping_ratio, default) or "gains" ((37)'s D = 2 sqrt(K) as given: critical for a unit mass only).
+  std::string force_damping = "inertia";
+  double damping_ratio = 1.0;
   double k_ao = 0.02;                   ///< k_a,o of (34) [N m]
   double eps = 1.0e-5;                  ///< epsilon of (34) [m^2]
   double gamma1 = 0.4, gamma2 = 0.2, gamma3 = 0.02;  ///< (36), docs/adaptation.md
@@ -75,6 +83,11 @@ struct Scenario {
   // --- timing of a repetition ---
   double dwell_s = 1.0;                 ///< the person keeps guiding this long after the robot stopped [s]
   double max_repetition_s = 60.0;       ///< a repetition longer than this is an error
+  // --- the person lets go (docs/experiment.md "Letting go") ---
+  /// After the `repetitions` (the learned skill), one repetition per entry in which the person's hand lets go
+  /// of the plate at this phase progress ln(1/x) / alpha_x in (0, 1) and never takes it again; each starts from
+  /// the learned skill, and the learned skill is restored after them. Empty: none.
+  std::vector<double> release_phases;
 };
 
 /// Parse a JSON scenario (keys as the field names above; unknown keys are an error). On error `error` says
@@ -117,8 +130,31 @@ struct LawReport {
   std::uint64_t torque_limited_ticks = 0;
 };
 
+/// One repetition in which the person let go (Scenario::release_phases, docs/experiment.md "Letting go"): the
+/// controller cannot tell a release from a person who lets the robot lead, so it carries on along its learned
+/// path at the pace (38) gives it and stops at the goal. Measured like a step response from the release position
+/// p_0 to the rest position p_rest (where the plate ends, 3 s after the reference stopped).
+struct ReleaseResult {
+  double phase = 0;                  ///< the release phase progress
+  double initial_offset_m = 0;       ///< |p_rest - p_0|: the way the robot carried the plate alone
+  /// max over t of (p_a(t) - p_rest) . u / |p_rest - p_0|, u = (p_rest - p_0) / |p_rest - p_0| (>= 0): how far the
+  /// plate went past where it came to rest
+  double overshoot_ratio = 0;
+  /// from the reference's stop (the controller Ready after Adapting) until |v_a| stays below 5 mm/s (0: at once)
+  double settle_s = 0;
+  double max_lag_m = 0;              ///< largest |t . e_ap| after the release: along the path (compliant, k_a,z)
+  double final_speed_mps = 0;        ///< |v_a| at the end
+  double final_error_m = 0;          ///< hole to rod axis at the end, without the person's placement
+  double max_torque_ratio = 0;       ///< max_i |tau_i| / tau_max,i after the release
+  double max_torque_rate_Nm_per_s = 0;  ///< after the release
+  double min_joint_limit_margin_deg = 0;  ///< smallest distance of a joint to its limit after the release
+  double max_relative_position_error_m = 0;  ///< the grip after the release
+  double max_relative_orientation_error_deg = 0;
+};
+
 struct ExperimentResult {
   std::vector<RepetitionResult> repetitions;
+  std::vector<ReleaseResult> releases;     ///< Scenario::release_phases, in their order
   LawReport law;
   double initial_stiffness_Npm = 0;
   double demonstration_duration_s = 0;

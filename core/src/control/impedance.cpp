@@ -139,6 +139,10 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
                     ControlData& data, ControlOutput& out) noexcept {
   using namespace task_rows;
   out.flags = ControlFlags{};
+  out.D_ap.setZero();
+  out.D_aq.setZero();
+  out.D_rp.setZero();
+  out.D_rq.setZero();
   data.factors_valid = false;
 
   // --- finiteness of every input --------------------------------------------------------------------
@@ -266,12 +270,31 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   rotation_errors(q_rd, ts.x.q_r, log.q_r, log.e_rq);
   log.e_rw = rr.w - log.w_r;
 
+  // --- damping: the gains' D, or in the force mode from the task inertia (ForceModeDamping) ----------------
+  out.D_ap = gains.D_ap;
+  out.D_aq = gains.D_aq.asDiagonal();
+  out.D_rp = gains.D_rp.asDiagonal();
+  out.D_rq = gains.D_rq.asDiagonal();
+  if (params.mode == StiffnessMode::kForce && params.force_damping == ForceModeDamping::kInertia) {
+    Mat3 M_b[4];
+    (void)task_inertia_blocks(data, M_b);  // factors valid here
+    const Scalar z = params.damping_ratio;
+    const bool damped = (gains.D_ap_given || modal_damping(M_b[0], gains.K_ap, z, out.D_ap)) &&
+                        modal_damping(M_b[1], gains.K_aq.asDiagonal().toDenseMatrix(), z, out.D_aq) &&
+                        modal_damping(M_b[2], gains.K_rp.asDiagonal().toDenseMatrix(), z, out.D_rp) &&
+                        modal_damping(M_b[3], gains.K_rq.asDiagonal().toDenseMatrix(), z, out.D_rq);
+    if (!damped || !all_finite(out.D_ap) || !all_finite(out.D_aq) || !all_finite(out.D_rp) || !all_finite(out.D_rq)) {
+      fallback_torque(arm_1, arm_2, qdot, params, data, out);  // M_e's blocks are positive definite when M_e is
+      return Status::kSingular;
+    }
+  }
+
   Vec12 xdd_d, feedback;  // X_d'' and D e' + K e per block
   xdd_d << ra.a, ra.w_dot, rr.a, rr.w_dot;
-  feedback.segment<3>(kAbsPos).noalias() = gains.D_ap * log.e_av + gains.K_ap * log.e_ap;         // (24)
-  feedback.segment<3>(kAbsRot) = gains.D_aq.cwiseProduct(log.e_aw) + gains.K_aq.cwiseProduct(log.e_aq);  // (25)
-  feedback.segment<3>(kRelPos) = gains.D_rp.cwiseProduct(log.e_rv) + gains.K_rp.cwiseProduct(log.e_rp);  // (26)
-  feedback.segment<3>(kRelRot) = gains.D_rq.cwiseProduct(log.e_rw) + gains.K_rq.cwiseProduct(log.e_rq);  // (27)
+  feedback.segment<3>(kAbsPos).noalias() = out.D_ap * log.e_av + gains.K_ap * log.e_ap;                 // (24)
+  feedback.segment<3>(kAbsRot).noalias() = out.D_aq * log.e_aw + gains.K_aq.cwiseProduct(log.e_aq);     // (25)
+  feedback.segment<3>(kRelPos).noalias() = out.D_rp * log.e_rv + gains.K_rp.cwiseProduct(log.e_rp);     // (26)
+  feedback.segment<3>(kRelRot).noalias() = out.D_rq * log.e_rw + gains.K_rq.cwiseProduct(log.e_rq);     // (27)
 
   // --- bounded task wrench (docs/control.md): per task in the force mode, one factor in the acceleration mode
   {
@@ -330,16 +353,29 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   return limited_status(out.flags);
 }
 
-Status validate(const ControlParams& p) noexcept {
+const char* invalid_parameter(const ControlParams& p) noexcept {
   auto positive = [](Scalar v) { return std::isfinite(v) && v > Scalar(0); };
-  const bool good = positive(p.max_absolute_force_N) && positive(p.max_absolute_moment_Nm) &&
-                    positive(p.max_relative_force_N) && positive(p.max_relative_moment_Nm) && positive(p.dt) &&
-                    std::isfinite(p.tau_rate_max) && p.tau_rate_max >= Scalar(0) && positive(p.lambda_floor) &&
-                    p.lambda_floor < Scalar(1) && std::isfinite(p.trigger_factor) && p.trigger_factor >= Scalar(1) &&
-                    all_finite(p.tau_max) && all_finite(p.fallback_damping) && (p.tau_max.array() > Scalar(0)).all() &&
-                    (p.fallback_damping.array() >= Scalar(0)).all() && all_finite(p.q_r_nominal.coeffs()) &&
-                    (p.mode == StiffnessMode::kForce || p.mode == StiffnessMode::kAcceleration);
-  return good ? Status::kOk : Status::kInvalidArgument;
+  if (!(p.mode == StiffnessMode::kForce || p.mode == StiffnessMode::kAcceleration)) return "mode";
+  if (!(p.force_damping == ForceModeDamping::kInertia || p.force_damping == ForceModeDamping::kGains)) {
+    return "force_damping";
+  }
+  if (!positive(p.damping_ratio)) return "damping_ratio";
+  if (!all_finite(p.q_r_nominal.coeffs())) return "q_r_nominal";
+  if (!positive(p.lambda_floor) || !(p.lambda_floor < Scalar(1))) return "lambda_floor";
+  if (!std::isfinite(p.trigger_factor) || !(p.trigger_factor >= Scalar(1))) return "trigger_factor";
+  if (!all_finite(p.tau_max) || !(p.tau_max.array() > Scalar(0)).all()) return "tau_max";
+  if (!std::isfinite(p.tau_rate_max) || !(p.tau_rate_max >= Scalar(0))) return "tau_rate_max";
+  if (!positive(p.dt)) return "dt";
+  if (!all_finite(p.fallback_damping) || !(p.fallback_damping.array() >= Scalar(0)).all()) return "fallback_damping";
+  if (!positive(p.max_absolute_force_N)) return "max_absolute_force_N";
+  if (!positive(p.max_absolute_moment_Nm)) return "max_absolute_moment_Nm";
+  if (!positive(p.max_relative_force_N)) return "max_relative_force_N";
+  if (!positive(p.max_relative_moment_Nm)) return "max_relative_moment_Nm";
+  return nullptr;
+}
+
+Status validate(const ControlParams& p) noexcept {
+  return invalid_parameter(p) == nullptr ? Status::kOk : Status::kInvalidArgument;
 }
 
 ControlParams params_with_model_limits(const BimanualModel& model, const ControlParams& params) noexcept {
@@ -378,6 +414,33 @@ Status task_inertia(const ControlData& data, Mat12& M_e) noexcept {
     Mat12 A_inv = Mat12::Identity();
     for (int c = 0; c < kTask; ++c) A_inv.col(c) = data.llt_A.solve(A_inv.col(c));
     M_e = data.jacobi.asDiagonal() * A_inv * data.jacobi.asDiagonal();
+  }
+  return Status::kOk;
+}
+
+Status task_inertia_blocks(const ControlData& data, Mat3 (&blocks)[4]) noexcept {
+  if (!data.factors_valid) return Status::kNotReady;
+  if (data.use_eigen) {
+    for (int b = 0; b < 4; ++b) blocks[b] = data.M_e.block<3, 3>(3 * b, 3 * b);
+    return Status::kOk;
+  }
+  // A = L L^T, so A^-1 = L^-T L^-1 and its diagonal block b is G_b^T G_b with G_b = L^-1's columns of block b;
+  // L^-1 is lower triangular: G_b's rows above the block are zero.
+  Mat12 L_inv = Mat12::Identity();
+  for (int c = 0; c < kTask; ++c) data.llt_A.matrixL().solveInPlace(L_inv.col(c));
+  for (int b = 0; b < 4; ++b) {
+    const int c0 = 3 * b;
+    Mat3 B;
+    for (int j = 0; j < 3; ++j) {
+      for (int i = j; i < 3; ++i) {
+        Scalar sum = Scalar(0);
+        for (int k = c0 + j; k < kTask; ++k) sum += L_inv(k, c0 + i) * L_inv(k, c0 + j);
+        B(i, j) = sum;
+        B(j, i) = sum;
+      }
+    }
+    const Vec3 s = data.jacobi.segment<3>(c0);
+    blocks[b] = s.asDiagonal() * B * s.asDiagonal();
   }
   return Status::kOk;
 }

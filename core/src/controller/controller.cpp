@@ -300,7 +300,7 @@ void Controller::fill_output(const ControlOutput& co, const ControllerInput& in,
   out.v_a = k.v_a;
   out.R_bp = k.frame.R_bp;
   out.K_ap = data_.applied.K_ap;
-  out.D_ap = data_.applied.D_ap;
+  out.D_ap = co.D_ap;
   out.k_path = (out.R_bp.transpose() * out.K_ap * out.R_bp).diagonal();
   out.K_aq = data_.applied.K_aq;
   out.joint_limit_margin = joint_limit_margin(model_.model, in.q);

@@ -25,6 +25,7 @@ bool step_motion(const ControllerModel& m, ControllerData& d, Scalar nu) noexcep
   }
   d.gains.K_ap = c.stiffness.K_ap;
   d.gains.D_ap = c.stiffness.D_ap;
+  d.gains.D_ap_given = false;
   if (p.track_orientation_variance) {
     const Mat3 Sigma_o = active_skill(d).orientation_covariance.at(m.cov_basis, a.x);
     update_orientation_factor(c.orientation_factor, p.orientation_stiffness, Sigma_o, c.stiffness.rho, dt);

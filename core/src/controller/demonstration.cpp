@@ -16,6 +16,7 @@ bool step_demonstration(const ControllerModel& m, ControllerData& d) noexcept {
   d.reference.absolute.q = q_hold;
   d.gains.K_ap.setZero();
   d.gains.D_ap = Mat3::Identity() * p.demo_absolute_damping;
+  d.gains.D_ap_given = true;
   d.gains.K_aq = p.gains.K_aq;
   d.gains.D_aq = p.gains.D_aq;
   DemonstrationData& demo = d.demonstration;

@@ -13,6 +13,17 @@ Mat3 spd_sqrt(const Mat3& A) noexcept {  // used by (37): D = 2 sqrt(K)
   return symmetrised(V * s.asDiagonal() * V.transpose());
 }
 
+bool modal_damping(const Mat3& M, const Mat3& K, Scalar ratio, Mat3& D) noexcept {
+  const Eigen::LLT<Mat3> llt(symmetrised(M));
+  if (llt.info() != Eigen::Success) return false;
+  Mat3 L_inv = Mat3::Identity();
+  llt.matrixL().solveInPlace(L_inv);
+  const Mat3 K_t = L_inv * symmetrised(K) * L_inv.transpose();
+  const Mat3 L = llt.matrixL();
+  D = symmetrised(Scalar(2) * ratio * (L * spd_sqrt(K_t) * L.transpose()));
+  return true;
+}
+
 namespace {
 
 Mat3 frame_from_tangent(const Vec3& t) noexcept {

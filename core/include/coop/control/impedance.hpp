@@ -47,6 +47,18 @@ enum class StiffnessMode : std::uint8_t {
   kForce = 1,
 };
 
+/// Where the damping of (24)-(27) comes from in the force mode (the acceleration mode always uses the gains' D,
+/// (37) literally: unit task inertia per axis).
+enum class ForceModeDamping : std::uint8_t {
+  /// From the task inertia (default): per 3 x 3 diagonal block M_b of M_e (absolute position, absolute
+  /// orientation, relative position, relative orientation) D_b = L (2 zeta (L^-1 K_b L^-T)^1/2) L^T with
+  /// M_b = L L^T and zeta = ControlParams::damping_ratio: (37)'s critical damping for the mass the block moves
+  /// (modal_damping, coop/math/linalg.hpp). The gains' D fields are not used (except D_ap_given).
+  kInertia = 0,
+  /// The gains' D as given: (37)'s D = 2 sqrt(K) is then critically damped only for a unit mass.
+  kGains = 1,
+};
+
 /// Gains of (24)-(27) and of the null-space motion theta_0 = -K_n theta' + H_e^-1 tau_0. Units per StiffnessMode.
 /// K_ap, D_ap are full symmetric 3x3 (the adaptation's R_p diag R_p^T); the others are diagonals.
 struct ImpedanceGains {
@@ -62,6 +74,9 @@ struct ImpedanceGains {
   /// tau_0: a joint torque [Nm] of which the law applies the null-space part N^T tau_0 (no task force):
   /// zero in the paper's law; the Controller sets it every tick from joint_limit_torque() (joint_limits.hpp).
   Vec14 null_space_torque = Vec14::Zero();
+  /// D_ap is used as given in every mode and damping form: the demonstration's free absolute position (K_ap = 0,
+  /// where a damping from the inertia would be zero) damps the person's guiding with demo_absolute_damping.
+  bool D_ap_given = false;
 };
 
 /// Desired motion of one task subspace (absolute: tau_b; relative: frame 1, like p_r and omega_r).
@@ -82,6 +97,9 @@ struct BimanualReference {
 /// Fixed parameters of the law and its safety layer (docs/control.md "Robustness").
 struct ControlParams {
   StiffnessMode mode = StiffnessMode::kAcceleration;
+  /// The force mode's damping (ForceModeDamping) and its modal damping ratio: 1 is (37)'s critical damping.
+  ForceModeDamping force_damping = ForceModeDamping::kInertia;
+  Scalar damping_ratio = Scalar(1);
   /// Nominal relative rotation of the grasp for the absolute orientation (bimanual_task_space.hpp):
   /// identity = the paper's (15); set it to q_r at the grasp when the TCPs face each other (theta_21 ~ pi).
   Quat q_r_nominal = Quat::Identity();
@@ -112,8 +130,11 @@ struct ControlParams {
 };
 
 /// Every bound and rate positive and finite (the rate limit may be 0: off), trigger_factor >= 1, the floor
-/// in (0, 1): else kInvalidArgument.
+/// in (0, 1), the damping ratio positive and finite: else kInvalidArgument.
 [[nodiscard]] Status validate(const ControlParams& params) noexcept;
+/// The name of the first field of `params` out of its range (as validate checks them), or nullptr when all are
+/// valid: for the messages of the programs that load parameters.
+[[nodiscard]] const char* invalid_parameter(const ControlParams& params) noexcept;
 
 /// Task-space state and errors of one tick, for logging and for the adaptation.
 struct TaskSpaceLog {
@@ -141,6 +162,8 @@ struct ControlOutput {
   Vec12 xdd_c = Vec12::Zero(); ///< X_c'' of (24)-(27) (kForce: X_d'' + M_e^-1 (D e' + K e))
   Scalar lambda_min_scaled = Scalar(0);  ///< smallest eigenvalue of the scaled M_e^-1 (estimate on the cheap path)
   Vec12 wrench = Vec12::Zero(); ///< the impedance's task wrench after its bounds: [F_a m_a F_r m_r] [N, Nm]
+  /// The damping the tick applied per task block (the gains' D, or from the task inertia: ForceModeDamping).
+  Mat3 D_ap = Mat3::Zero(), D_aq = Mat3::Zero(), D_rp = Mat3::Zero(), D_rq = Mat3::Zero();
   ControlFlags flags;
 };
 
@@ -208,6 +231,9 @@ void fallback_torque(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14
 
 /// M_e of the last tick (damped when flags.damped). Returns kNotReady when no tick has factored yet.
 [[nodiscard]] Status task_inertia(const ControlData& data, Mat12& M_e) noexcept;
+/// The four 3 x 3 diagonal blocks of M_e (absolute position, absolute orientation, relative position, relative
+/// orientation), without forming M_e: on the tick in the force mode's ForceModeDamping::kInertia.
+[[nodiscard]] Status task_inertia_blocks(const ControlData& data, Mat3 (&blocks)[4]) noexcept;
 /// Jbar_e = H_e^-1 J_e^T M_e (14 x 12), dynamically consistent pseudo-inverse of J_e.
 [[nodiscard]] Status dynamically_consistent_inverse(const ControlData& data, Mat14x12& Jbar_e) noexcept;
 /// N = I - Jbar_e J_e (14 x 14).

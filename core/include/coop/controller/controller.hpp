@@ -53,7 +53,7 @@ struct ControllerOutput {
   Scalar v_a = 0.0;                          ///< commanded absolute speed |p_a,l'| [m/s]
   Mat3 R_bp = Mat3::Identity();              ///< path frame [n b t] in tau_b
   Mat3 K_ap = Mat3::Identity();              ///< absolute positional stiffness in tau_b
-  Mat3 D_ap = Mat3::Identity();              ///< absolute positional damping in tau_b
+  Mat3 D_ap = Mat3::Identity();              ///< absolute positional damping the law applied, in tau_b
   Vec3 k_path = Vec3::Zero();                ///< diagonal of R_bp^T K_ap R_bp: (k_n, k_b, k_t)
   Vec3 K_aq = Vec3::Zero();                  ///< absolute rotational stiffness (diagonal, tau_b)
   Scalar joint_limit_margin = 0.0;           ///< smallest distance of a joint to its limit [rad] (< 0: beyond)

@@ -148,7 +148,8 @@ struct ControllerData {
   ImpedanceGains gains{};         ///< with which gains: the state's target
   /// The gains the law applies: the state's `gains` with K_ap moved toward them by at most
   /// StiffnessParams::max_rate dt per tick (Frobenius norm) and, while it ramps, D_ap = 2 sqrt(K_ap) (37)
-  /// of the applied K_ap (the demonstration keeps its damping). K_ap = D_ap = 0 while the law does not run.
+  /// of the applied K_ap (the demonstration keeps its damping; in the force mode the law takes D from the task
+  /// inertia, ControlParams::force_damping). K_ap = D_ap = 0 while the law does not run.
   ImpedanceGains applied{};
 };
 

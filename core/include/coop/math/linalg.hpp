@@ -15,6 +15,14 @@ namespace coop {
 /// (Eigen's fixed-size self-adjoint solver, at most 30 n QR sweeps).
 [[nodiscard]] Mat3 spd_sqrt(const Mat3& A) noexcept;
 
+/// Damping of M e'' + D e' + K e = 0 with modal damping ratio `ratio` in every mode (Albu-Schaeffer et al.
+/// 2003, "Cartesian impedance control of redundant robots": factorisation design): with M = L L^T,
+///   D = L (2 ratio (L^-1 K L^-T)^1/2) L^T,
+/// so L^-1 D L^-T = 2 ratio K~^1/2 and every mode of K~ = L^-1 K L^-T is damped with `ratio`. K symmetric
+/// positive semi-definite (negative eigenvalues of K~ from round-off count as 0). False (D unchanged) when M is
+/// not positive definite. M = I gives (37)'s D = 2 ratio sqrt(K).
+[[nodiscard]] bool modal_damping(const Mat3& M, const Mat3& K, Scalar ratio, Mat3& D) noexcept;
+
 /// The path frame R_bp = [n b t] of (33), as columns in the base frame (it maps path-frame
 /// coordinates to base coordinates: x_b = R_bp x_p). Its third column t is the direction of motion.
 ///
