@@ -4,6 +4,7 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <cstddef>
 
 #include "coop/controller/controller.hpp"
@@ -17,6 +18,11 @@ struct ControllerRig {
   ControllerOutput out;
   std::size_t work = 0;  ///< samples the background unit of the last tick() processed
   Vec3 start = Vec3::Zero();
+  /// The applied gains' largest change between two ticks over the rig's life: K_ap (Frobenius) and K_aq (per axis).
+  double max_K_ap_step = 0, max_K_aq_step = 0;
+  bool has_last_gains = false;
+  Mat3 last_K_ap = Mat3::Zero();
+  Vec3 last_K_aq = Vec3::Zero();
 
   /// One period on the simulation's deterministic schedule: one background unit while learning is pending,
   /// then the tick with each arm's link, then the plant with the force F [N] on the object's centre.
@@ -37,6 +43,13 @@ struct ControllerRig {
     in.qd = plant.qd;
     in.arm = {arm1, arm2};
     const Status s = controller.tick(in, out);
+    if (has_last_gains) {
+      max_K_ap_step = std::max(max_K_ap_step, (out.K_ap - last_K_ap).norm());
+      max_K_aq_step = std::max(max_K_aq_step, (out.K_aq - last_K_aq).cwiseAbs().maxCoeff());
+    }
+    has_last_gains = true;
+    last_K_ap = out.K_ap;
+    last_K_aq = out.K_aq;
     plant.step(out.tau, F);
     return s;
   }

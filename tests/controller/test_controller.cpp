@@ -131,9 +131,9 @@ TEST(Controller, IdleHoldsTheArmsWithGravityCompensation) {
   CHECK((r->plant.x.p_a - p0).norm() < 2e-3);
 }
 
-// The whole of Algorithm 1 once, in the acceleration mode: in the force mode this test's guided demonstration
-// (its guide was tuned in the acceleration mode) ends 1.9 cm from the path's end, beyond the 1 cm checked
-// here. The force mode runs in the goal test below and in the experiment.
+// The whole of Algorithm 1 once, in either stiffness mode (the force mode with its damping from the task inertia;
+// with (37)'s unit-mass damping this guided demonstration ended 1.9 cm from the path's end, beyond the 1 cm
+// checked here).
 void demonstration_encoding_cooperation_adaptation(StiffnessMode mode) {
   auto r = make_rig(false, mode);
   demonstrate(*r);
@@ -175,6 +175,10 @@ void demonstration_encoding_cooperation_adaptation(StiffnessMode mode) {
 
 TEST(Controller, DemonstrationEncodingCooperationAdaptation) {
   demonstration_encoding_cooperation_adaptation(StiffnessMode::kAcceleration);
+}
+
+TEST(Controller, DemonstrationEncodingCooperationAdaptationInTheForceMode) {
+  demonstration_encoding_cooperation_adaptation(StiffnessMode::kForce);
 }
 
 // (30) with a real deviation: the person pushes the plate sideways with a constant force through the whole
@@ -255,10 +259,17 @@ TEST(Controller, OrientationVarianceAdaptsTheRotationalStiffnessWhenEnabled) {
       max_kaq = std::max(max_kaq, rr.out.K_aq.maxCoeff());
       return Vec3(Vec3::Zero());
     });
-    const double k0 = r->controller.params().gains.K_aq.maxCoeff();
+    go_back(*r);  // Returning and Ready: the rotational stiffness goes back to the configured one
+    const ControllerParams& p = r->controller.params();
+    const double k0 = p.gains.K_aq.maxCoeff();
+    // neither matrix ever steps, at a state change included: K_ap by max_rate dt, K_aq by factor_rate k0 dt
+    CHECK(r->max_K_ap_step <= p.stiffness.max_rate * p.control.dt * (1 + 1e-9));
+    CHECK(r->max_K_aq_step <= p.orientation_stiffness.factor_rate * k0 * p.control.dt * (1 + 1e-9));
     if (track) {
       CHECK(max_kaq > 1.3 * k0);  // (1 - zeta) Sigma_o: the factor rises above 1 where moving
-      CHECK(max_kaq <= r->controller.params().orientation_stiffness.max_factor * k0 + 1e-9);
+      CHECK(max_kaq <= p.orientation_stiffness.max_factor * k0 + 1e-9);
+      for (int i = 0; i < 3000; ++i) (void)r->tick();
+      COOP_CHECK_NEAR_MAT(p.gains.K_aq, r->out.K_aq, 1e-9 * k0);  // Ready holds the configured gains
     } else {
       DOUBLES_EQUAL(k0, max_kaq, 1e-12);  // off by default: the configured gain
     }

@@ -18,6 +18,7 @@ namespace {
 
 /// Runs read/law/write and checks every command sent: finite, within limits, answers in order.
 struct Loop {
+  explicit Loop(LockstepRig& r) : rig(r) {}
   LockstepRig& rig;
   HoldLaw law;
   RobotState s;

@@ -73,12 +73,9 @@ void finish_repetition(const ControllerModel& m, ControllerData& d, Status outco
     r->w.setZero();
     r->w_dot.setZero();
   }
-  // Ready holds with the initial (isotropic by default) positional stiffness; the applied one ramps there
-  // from where the motion ended (apply_gains). The rotational gains stay as the motion ended.
-  const Vec3 K_aq = d.gains.K_aq, D_aq = d.gains.D_aq;
+  // Ready holds with the initial gains (isotropic positional stiffness by default, the configured rotational
+  // one); the applied gains ramp there from where the motion ended (apply_gains).
   initial_gains(m, d.gains);
-  d.gains.K_aq = K_aq;
-  d.gains.D_aq = D_aq;
   d.state = ControllerState::kReady;
 }
 

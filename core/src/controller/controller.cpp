@@ -125,7 +125,11 @@ Status Controller::start_repetition() noexcept {
     const DmpGains& k = r.absolute.gains;
     (void)seed_path_frame(c.stiffness.frame, k.alpha_z * k.beta_z * (r.absolute.g_p - r.absolute_state.p) + f_p);
   }
-  c.orientation_factor.setOnes();
+  // the rotational stiffness continues from the applied one (Ready may still be ramping it back)
+  for (int i = 0; i < 3; ++i) {
+    const Scalar k0 = model_.params.gains.K_aq[i];
+    c.orientation_factor[i] = k0 > Scalar(0) ? data_.applied.K_aq[i] / k0 : Scalar(1);
+  }
   c.p_al_prev = x.p_a;
   c.t_prev = c.stiffness.frame.R_bp.col(2);
   data_.state = ControllerState::kCooperating;

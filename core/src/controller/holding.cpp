@@ -25,13 +25,22 @@ void release_gains(ControllerData& d) noexcept {
 }
 
 const ImpedanceGains& apply_gains(const ControllerModel& m, ControllerData& d) noexcept {
+  const ControllerParams& p = m.params;
   ImpedanceGains& a = d.applied;
   Mat3 K = a.K_ap;
+  const Vec3 K_aq = a.K_aq;
   a = d.gains;
-  (void)step_stiffness_matrix(K, d.gains.K_ap, nullptr, Scalar(0), m.params.stiffness.max_rate * m.params.control.dt);
+  (void)step_stiffness_matrix(K, d.gains.K_ap, nullptr, Scalar(0), p.stiffness.max_rate * p.control.dt);
   if (K != d.gains.K_ap) {  // ramping toward the state's stiffness
     a.K_ap = K;
     if (d.state != ControllerState::kDemonstrating) a.D_ap = Scalar(2) * spd_sqrt(K);  // (37)
+  }
+  // the rotational stiffness at the orientation factor's rate: factor_rate K_aq,configured per second and axis
+  const Vec3 step = p.orientation_stiffness.factor_rate * p.control.dt * p.gains.K_aq.cwiseAbs();
+  const Vec3 K_aq_next = K_aq + (d.gains.K_aq - K_aq).cwiseMax(-step).cwiseMin(step);
+  if (K_aq_next != d.gains.K_aq) {
+    a.K_aq = K_aq_next;
+    a.D_aq = Scalar(2) * K_aq_next.cwiseMax(Scalar(0)).cwiseSqrt();  // (37)
   }
   return a;
 }
