@@ -51,25 +51,28 @@ set_tests_properties(coop_board_heap_is_link_error PROPERTIES TIMEOUT 120 LABELS
 if(NOT TARGET coop_hal)
   add_subdirectory(${PROJECT_SOURCE_DIR}/hal ${PROJECT_BINARY_DIR}/hal)
 endif()
-coop_add_board_image(coop-board
-  SOURCES coop_board/board_main.cpp coop_board/scenario.cpp
-  LIBS coop::hal_sim coop::core)
-target_compile_options(coop-board PRIVATE -Wall -Wextra -Werror)
-target_compile_definitions(coop-board PRIVATE EIGEN_NO_MALLOC)
-# 24 KiB of stack (the budget for the peak is 16 KiB, plus the guard band and headroom that shows an
-# overrun of the budget instead of faulting): the rest of the 512 KiB goes to static data.
-target_link_options(coop-board PRIVATE -Wl,--defsym=COOP_STACK_SIZE=24576)
+# The scenario image (coop_board/), built in variants by compile definitions. 24 KiB of stack (the budget for
+# the peak is 16 KiB, plus the guard band and headroom that shows an overrun of the budget instead of
+# faulting): the rest of the 512 KiB goes to static data.
+function(coop_add_scenario_image name)
+  coop_add_board_image(${name}
+    SOURCES coop_board/board_main.cpp coop_board/scenario.cpp
+    LIBS coop::hal_sim coop::core)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
+  target_compile_definitions(${name} PRIVATE EIGEN_NO_MALLOC ${ARGN})
+  target_link_options(${name} PRIVATE -Wl,--defsym=COOP_STACK_SIZE=24576)
+endfunction()
 
+# coop-board: the control cycle and the learning on the simulation's deterministic schedule in thread mode.
+coop_add_scenario_image(coop-board)
 # coop-board-firmware: the same scenario as firmware runs it: the control cycle in the SysTick interrupt,
 # the learning (Controller::background_step) in thread mode in the time the interrupt leaves, wfi when idle.
 # Its timing is deterministic under QEMU's icount (two runs, identical counts); its run differs from the
 # host's schedule (the background gets more than one unit per period), so it is not compared with the host.
-coop_add_board_image(coop-board-firmware
-  SOURCES coop_board/board_main.cpp coop_board/scenario.cpp
-  LIBS coop::hal_sim coop::core)
-target_compile_options(coop-board-firmware PRIVATE -Wall -Wextra -Werror)
-target_compile_definitions(coop-board-firmware PRIVATE EIGEN_NO_MALLOC COOP_BOARD_CONTROL_IN_INTERRUPT)
-target_link_options(coop-board-firmware PRIVATE -Wl,--defsym=COOP_STACK_SIZE=24576)
+coop_add_scenario_image(coop-board-firmware COOP_BOARD_CONTROL_IN_INTERRUPT)
+# coop-board-force: the same scenario in the force mode (K in N/m, the damping from the task inertia: the four
+# 3 x 3 blocks of M_e and their modal damping on every tick); its timing only.
+coop_add_scenario_image(coop-board-force COOP_BOARD_FORCE_MODE)
 
 add_test(NAME coop_board_coop_image_audit
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/audit/audit.sh --image ${CMAKE_NM} $<TARGET_FILE:coop-board>)
@@ -90,6 +93,11 @@ if(COOP_BOARD_MEMORY_MAP STREQUAL "mps2_an500")
   add_test(NAME coop_board_memory
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_report.sh ${coop_board_memory_args} ${coop_board_out}/run1.txt)
   set_tests_properties(coop_board_memory PROPERTIES TIMEOUT 60 LABELS board FIXTURES_REQUIRED coop_board_run)
+
+  add_test(NAME coop_board_force_timing
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_timing.sh ${COOP_QEMU_SYSTEM_ARM} $<TARGET_FILE:coop-board-force>
+            ${CMAKE_CURRENT_BINARY_DIR}/coop-board-force-run)
+  set_tests_properties(coop_board_force_timing PROPERTIES TIMEOUT 900 LABELS board)
 
   set(coop_board_firmware_out ${CMAKE_CURRENT_BINARY_DIR}/coop-board-firmware-run)
   add_test(NAME coop_board_firmware_timing

@@ -130,6 +130,10 @@ void fallback_torque(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14
     if (std::isfinite(qdot[i])) tau[i] -= params.fallback_damping[i] * qdot[i];
   }
   out.flags.fallback = true;
+  out.D_ap.setZero();  // no impedance
+  out.D_aq.setZero();
+  out.D_rp.setZero();
+  out.D_rq.setZero();
   limit_and_store(tau, params, data, out.flags);
   out.tau = tau;
 }
@@ -139,10 +143,6 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
                     ControlData& data, ControlOutput& out) noexcept {
   using namespace task_rows;
   out.flags = ControlFlags{};
-  out.D_ap.setZero();
-  out.D_aq.setZero();
-  out.D_rp.setZero();
-  out.D_rq.setZero();
   data.factors_valid = false;
 
   // --- finiteness of every input --------------------------------------------------------------------
@@ -271,30 +271,39 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   log.e_rw = rr.w - log.w_r;
 
   // --- damping: the gains' D, or in the force mode from the task inertia (ForceModeDamping) ----------------
-  out.D_ap = gains.D_ap;
-  out.D_aq = gains.D_aq.asDiagonal();
-  out.D_rp = gains.D_rp.asDiagonal();
-  out.D_rq = gains.D_rq.asDiagonal();
+  Vec12 xdd_d, feedback;  // X_d'' and D e' + K e per block
+  xdd_d << ra.a, ra.w_dot, rr.a, rr.w_dot;
   if (params.mode == StiffnessMode::kForce && params.force_damping == ForceModeDamping::kInertia) {
     Mat3 M_b[4];
     (void)task_inertia_blocks(data, M_b);  // factors valid here
     const Scalar z = params.damping_ratio;
-    const bool damped = (gains.D_ap_given || modal_damping(M_b[0], gains.K_ap, z, out.D_ap)) &&
-                        modal_damping(M_b[1], gains.K_aq.asDiagonal().toDenseMatrix(), z, out.D_aq) &&
-                        modal_damping(M_b[2], gains.K_rp.asDiagonal().toDenseMatrix(), z, out.D_rp) &&
-                        modal_damping(M_b[3], gains.K_rq.asDiagonal().toDenseMatrix(), z, out.D_rq);
+    bool damped = true;
+    if (gains.D_ap_given) {
+      out.D_ap = gains.D_ap;
+    } else {
+      damped = modal_damping(M_b[0], gains.K_ap, z, out.D_ap);
+    }
+    damped = damped && modal_damping(M_b[1], gains.K_aq.asDiagonal().toDenseMatrix(), z, out.D_aq) &&
+             modal_damping(M_b[2], gains.K_rp.asDiagonal().toDenseMatrix(), z, out.D_rp) &&
+             modal_damping(M_b[3], gains.K_rq.asDiagonal().toDenseMatrix(), z, out.D_rq);
     if (!damped || !all_finite(out.D_ap) || !all_finite(out.D_aq) || !all_finite(out.D_rp) || !all_finite(out.D_rq)) {
       fallback_torque(arm_1, arm_2, qdot, params, data, out);  // M_e's blocks are positive definite when M_e is
       return Status::kSingular;
     }
+    feedback.segment<3>(kAbsPos).noalias() = out.D_ap * log.e_av + gains.K_ap * log.e_ap;              // (24)
+    feedback.segment<3>(kAbsRot).noalias() = out.D_aq * log.e_aw + gains.K_aq.cwiseProduct(log.e_aq);  // (25)
+    feedback.segment<3>(kRelPos).noalias() = out.D_rp * log.e_rv + gains.K_rp.cwiseProduct(log.e_rp);  // (26)
+    feedback.segment<3>(kRelRot).noalias() = out.D_rq * log.e_rw + gains.K_rq.cwiseProduct(log.e_rq);  // (27)
+  } else {  // the gains' D as given: diagonal except D_ap
+    out.D_ap = gains.D_ap;
+    out.D_aq = gains.D_aq.asDiagonal();
+    out.D_rp = gains.D_rp.asDiagonal();
+    out.D_rq = gains.D_rq.asDiagonal();
+    feedback.segment<3>(kAbsPos).noalias() = gains.D_ap * log.e_av + gains.K_ap * log.e_ap;                       // (24)
+    feedback.segment<3>(kAbsRot) = gains.D_aq.cwiseProduct(log.e_aw) + gains.K_aq.cwiseProduct(log.e_aq);  // (25)
+    feedback.segment<3>(kRelPos) = gains.D_rp.cwiseProduct(log.e_rv) + gains.K_rp.cwiseProduct(log.e_rp);  // (26)
+    feedback.segment<3>(kRelRot) = gains.D_rq.cwiseProduct(log.e_rw) + gains.K_rq.cwiseProduct(log.e_rq);  // (27)
   }
-
-  Vec12 xdd_d, feedback;  // X_d'' and D e' + K e per block
-  xdd_d << ra.a, ra.w_dot, rr.a, rr.w_dot;
-  feedback.segment<3>(kAbsPos).noalias() = out.D_ap * log.e_av + gains.K_ap * log.e_ap;                 // (24)
-  feedback.segment<3>(kAbsRot).noalias() = out.D_aq * log.e_aw + gains.K_aq.cwiseProduct(log.e_aq);     // (25)
-  feedback.segment<3>(kRelPos).noalias() = out.D_rp * log.e_rv + gains.K_rp.cwiseProduct(log.e_rp);     // (26)
-  feedback.segment<3>(kRelRot).noalias() = out.D_rq * log.e_rw + gains.K_rq.cwiseProduct(log.e_rq);     // (27)
 
   // --- bounded task wrench (docs/control.md): per task in the force mode, one factor in the acceleration mode
   {

@@ -17,7 +17,8 @@ bool modal_damping(const Mat3& M, const Mat3& K, Scalar ratio, Mat3& D) noexcept
   const Eigen::LLT<Mat3> llt(symmetrised(M));
   if (llt.info() != Eigen::Success) return false;
   Mat3 L_inv = Mat3::Identity();
-  llt.matrixL().solveInPlace(L_inv);
+  // column by column: Eigen's matrix-RHS triangular solve goes through its blocked (heap-capable) kernel
+  for (int c = 0; c < 3; ++c) llt.matrixL().solveInPlace(L_inv.col(c));
   const Mat3 K_t = L_inv * symmetrised(K) * L_inv.transpose();
   const Mat3 L = llt.matrixL();
   D = symmetrised(Scalar(2) * ratio * (L * spd_sqrt(K_t) * L.transpose()));

@@ -133,6 +133,10 @@ bool Scenario::init(void (*probe)(const char*)) noexcept {
   port_->restart();
   if (probe) probe("plant");
   ControllerParams params;  // the paper's defaults (docs/controller.md)
+#ifdef COOP_BOARD_FORCE_MODE
+  // physical stiffness (N/m) as the experiment runs it, with the force mode's damping from the task inertia
+  params.control.mode = StiffnessMode::kForce;
+#endif
   if (!ok(controller_.init(scene_.model, params))) {
     fail("controller init");
     return false;
