@@ -29,10 +29,12 @@ if(NOT COOP_BOARD)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
   target_compile_options(coop_hal_mjcf PRIVATE -Wall -Wextra -Wshadow -Werror)
 
-  # The porting layer's POSIX clocks as hal interfaces (coop/hal/posix/periodic_pacer.hpp).
-  add_library(coop_hal_posix INTERFACE)
+  # The porting layer's POSIX services as hal interfaces: the clocks (coop/hal/posix/periodic_pacer.hpp) and
+  # a skill in a file (coop/hal/posix/skill_file.hpp).
+  add_library(coop_hal_posix STATIC posix/skill_file.cpp)
   add_library(coop::hal_posix ALIAS coop_hal_posix)
-  target_link_libraries(coop_hal_posix INTERFACE coop::hal coop::platform_posix)
+  target_link_libraries(coop_hal_posix PUBLIC coop::hal coop::platform_posix)
+  target_compile_options(coop_hal_posix PRIVATE -Wall -Wextra -Wshadow -Werror)
 
   find_package(mujoco QUIET)
   if(mujoco_FOUND)

@@ -1,6 +1,8 @@
 #include "coop/platform/posix/periodic_clock.hpp"
 
 #include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <ctime>
 
 #include <pthread.h>
@@ -36,8 +38,24 @@ RealTimeSetup enter_real_time(const RealTimeRequest& request) noexcept {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       setup.memory_locked = true;
       prefault_stack(request.prefault_stack_bytes);
+      setup.stack_prefaulted = request.prefault_stack_bytes > 0;
     } else {
       setup.mlock_error = errno;
+    }
+  }
+  if (request.cpu >= 0) {
+    if (request.cpu >= CPU_SETSIZE) {
+      setup.cpu_error = EINVAL;
+    } else {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(request.cpu, &set);
+      const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+      if (rc == 0) {
+        setup.cpu_pinned = true;
+      } else {
+        setup.cpu_error = rc;
+      }
     }
   }
   if (request.fifo_priority > 0) {
@@ -51,6 +69,39 @@ RealTimeSetup enter_real_time(const RealTimeRequest& request) noexcept {
     }
   }
   return setup;
+}
+
+std::size_t describe(const RealTimeRequest& request, const RealTimeSetup& setup, char* text, std::size_t size) noexcept {
+  if (text == nullptr || size == 0) return 0;
+  char fifo[96], memory[128], cpu[96];
+  if (request.fifo_priority <= 0) {
+    std::snprintf(fifo, sizeof fifo, "scheduler: not asked");
+  } else if (setup.sched_fifo) {
+    std::snprintf(fifo, sizeof fifo, "SCHED_FIFO %d: granted", request.fifo_priority);
+  } else {
+    std::snprintf(fifo, sizeof fifo, "SCHED_FIFO %d: refused (%s)", request.fifo_priority, std::strerror(setup.fifo_error));
+  }
+  if (!request.lock_memory) {
+    std::snprintf(memory, sizeof memory, "memory lock: not asked");
+  } else if (setup.memory_locked) {
+    std::snprintf(memory, sizeof memory, "memory locked, %u bytes of stack prefaulted",
+                  setup.stack_prefaulted ? unsigned(request.prefault_stack_bytes) : 0u);
+  } else {
+    std::snprintf(memory, sizeof memory, "memory lock: refused (%s)", std::strerror(setup.mlock_error));
+  }
+  if (request.cpu < 0) {
+    std::snprintf(cpu, sizeof cpu, "CPU: not pinned");
+  } else if (setup.cpu_pinned) {
+    std::snprintf(cpu, sizeof cpu, "CPU %d: pinned", request.cpu);
+  } else {
+    std::snprintf(cpu, sizeof cpu, "CPU %d: refused (%s)", request.cpu, std::strerror(setup.cpu_error));
+  }
+  const int n = std::snprintf(text, size, "%s; %s; %s", fifo, memory, cpu);
+  if (n < 0) {
+    text[0] = '\0';
+    return 0;
+  }
+  return std::size_t(n) < size ? std::size_t(n) : size - 1;
 }
 
 std::int64_t monotonic_ns() noexcept {

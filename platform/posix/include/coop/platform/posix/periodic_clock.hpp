@@ -14,26 +14,42 @@
 // skipped period counts as a late cycle).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace coop::posix {
 
 struct RealTimeRequest {
-  int fifo_priority = 80;   ///< SCHED_FIFO priority (1..99) of the calling thread
+  int fifo_priority = 80;   ///< SCHED_FIFO priority (1..99) of the calling thread; 0: keep the scheduler
   bool lock_memory = true;  ///< mlockall(MCL_CURRENT | MCL_FUTURE)
   std::uint32_t prefault_stack_bytes = 256 * 1024;  ///< touch this much stack once so it is resident
+  int cpu = -1;             ///< pin the calling thread to this CPU (pthread_setaffinity_np); -1: leave it
 };
 
 struct RealTimeSetup {
   bool sched_fifo = false;   ///< SCHED_FIFO was granted
   bool memory_locked = false;
+  bool stack_prefaulted = false;  ///< prefault_stack_bytes of stack touched (after the memory was locked)
+  bool cpu_pinned = false;   ///< the thread runs on `cpu` only
   int fifo_error = 0;        ///< errno of a refused sched_setscheduler (EPERM without CAP_SYS_NICE / rtprio)
   int mlock_error = 0;       ///< errno of a refused mlockall (EPERM / ENOMEM without memlock limits)
+  int cpu_error = 0;         ///< errno of a refused affinity (EINVAL: no such CPU, or not in the allowed set)
+  /// Everything that was asked for was granted.
+  [[nodiscard]] bool complete(const RealTimeRequest& request) const noexcept {
+    return (request.fifo_priority <= 0 || sched_fifo) && (!request.lock_memory || memory_locked) &&
+           (request.cpu < 0 || cpu_pinned);
+  }
 };
 
-/// Ask for real-time scheduling and locked memory for the calling thread. Never fails hard: what the
-/// system refuses is reported in the result and the loop runs with normal scheduling.
+/// Ask for real-time scheduling, locked and prefaulted memory and a CPU for the calling thread. Never fails
+/// hard: what the system refuses is reported in the result (and the loop runs with what it got); a program
+/// that must not run without it checks complete().
 RealTimeSetup enter_real_time(const RealTimeRequest& request) noexcept;
+
+/// One line saying what enter_real_time granted and refused, with the reasons ("SCHED_FIFO 80: refused
+/// (Operation not permitted); memory locked, 262144 bytes of stack prefaulted; CPU 1: pinned"). Returns the
+/// length written (at most size - 1; the text is always terminated when size > 0).
+std::size_t describe(const RealTimeRequest& request, const RealTimeSetup& setup, char* text, std::size_t size) noexcept;
 
 struct ClockStats {
   std::uint64_t cycles = 0;          ///< wait_next_cycle() calls since start()
