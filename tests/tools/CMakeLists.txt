@@ -6,3 +6,8 @@ if(TARGET coop-sim AND TARGET fri-robot-sim AND TARGET coop-cia402-drive-sim)
             $<TARGET_FILE:coop-sim> $<TARGET_FILE:fri-robot-sim> $<TARGET_FILE:coop-cia402-drive-sim>)
   set_tests_properties(coop_programs_refuse_bad_options PROPERTIES TIMEOUT 120)
 endif()
+# coop-run's configuration: the example files in docs/ and every kind of mistake.
+if(TARGET coop_run_config)
+  coop_add_test(coop_test_run_config SOURCES test_run_config.cpp LIBS coop_run_config)
+  target_compile_definitions(coop_test_run_config PRIVATE COOP_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+endif()

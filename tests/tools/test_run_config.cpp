@@ -1,0 +1,159 @@
+// coop-run's configuration (tools/coop-run/run_config.hpp): the example files in docs/ parse, and every kind of
+// mistake is refused with a message that names the key and what it accepts, leaving the configuration as it was.
+#include <CppUTest/TestHarness.h>
+
+#include <string>
+
+#include "run_config.hpp"
+
+using coop::tools::run::config_from_json;
+using coop::tools::run::load_config;
+using coop::tools::run::RunConfig;
+using nlohmann::json;
+
+namespace {
+
+json fri_config() {
+  return json::parse(R"({"transport": "fri",
+    "fri": {"arms": [{"krc_address": "10.0.0.10"}, {"local_port": 49939, "krc_address": "10.0.0.11"}]}})");
+}
+
+/// The message for `j`, which must be refused, with `config` unchanged.
+std::string refused(const json& j) {
+  RunConfig config;
+  config.log_dir = "untouched";
+  std::string error;
+  CHECK_FALSE(config_from_json(j, config, error));
+  STRCMP_EQUAL("untouched", config.log_dir.c_str());
+  CHECK(!error.empty());
+  return error;
+}
+
+bool mentions(const std::string& text, const char* part) { return text.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_GROUP(RunConfig){};
+
+TEST(RunConfig, TheExampleFilesInDocsParse) {
+  for (const char* name : {"coop-run-fri.json", "coop-run-can.json", "coop-run-ethercat.json"}) {
+    RunConfig c;
+    std::string error;
+    const bool good = load_config(std::string(COOP_DOCS_DIR) + "/" + name, c, error);
+    if (!good) FAIL(error.c_str());
+  }
+  RunConfig c;
+  std::string error;
+  CHECK(load_config(std::string(COOP_DOCS_DIR) + "/coop-run-fri.json", c, error));
+  STRCMP_EQUAL("fri", c.transport.c_str());
+  STRCMP_EQUAL("192.168.0.11", c.fri.arms[1].krc_address.c_str());
+  CHECK_EQUAL(49939, c.fri.arms[1].local_port);
+  CHECK_EQUAL(1, c.real_time.cpu);
+  CHECK(c.save_skill_after_repetition);
+  CHECK(c.controller.control.mode == coop::StiffnessMode::kForce);
+  CHECK(load_config(std::string(COOP_DOCS_DIR) + "/coop-run-can.json", c, error));
+  CHECK(c.has_grasp);
+  DOUBLES_EQUAL(1.2, c.grasp.mass_kg, 0.0);
+  STRCMP_EQUAL("can1", c.can.interfaces[1].c_str());
+  CHECK(load_config(std::string(COOP_DOCS_DIR) + "/coop-run-ethercat.json", c, error));
+  CHECK_EQUAL(0x02, c.ethercat.peer_mac[0]);
+  CHECK_EQUAL(0x01, c.ethercat.peer_mac[5]);
+}
+
+TEST(RunConfig, DefaultsFillWhatTheFileLeavesOut) {
+  RunConfig c;
+  std::string error;
+  CHECK(config_from_json(fri_config(), c, error));
+  STRCMP_EQUAL("0.0.0.0", c.fri.arms[0].local_address.c_str());
+  CHECK_EQUAL(49938, c.fri.arms[0].local_port);
+  DOUBLES_EQUAL(0.001, c.fri.cycle_time_s, 0.0);
+  CHECK_EQUAL(80, c.real_time.priority);
+  CHECK_FALSE(c.real_time.allow_non_rt);
+  DOUBLES_EQUAL(1.0, c.controller.control.damping_ratio, 0.0);
+  CHECK(c.skill_file.empty());
+}
+
+TEST(RunConfig, UnknownKeysAreRefusedAtEveryLevelByTheirPath) {
+  json j = fri_config();
+  j["colour"] = "red";
+  CHECK(mentions(refused(j), "'colour' is not a key here"));
+  j = fri_config();
+  j["fri"]["arms"][1]["krc_prot"] = 49938;
+  const std::string e = refused(j);
+  CHECK(mentions(e, "'fri.arms[1].krc_prot'"));
+  CHECK(mentions(e, "krc_port"));  // the allowed keys are listed
+  j = fri_config();
+  j["controller"] = {{"dampingratio", 1.0}};
+  CHECK(mentions(refused(j), "'controller.dampingratio'"));
+}
+
+TEST(RunConfig, WrongTypesAndValuesOutOfRangeNameTheKeyAndTheRange) {
+  json j = fri_config();
+  j["fri"]["arms"][0]["krc_port"] = 70000;
+  std::string e = refused(j);
+  CHECK(mentions(e, "'fri.arms[0].krc_port'"));
+  CHECK(mentions(e, "70000 is not in [1, 65535]"));
+  j = fri_config();
+  j["fri"]["arms"][0]["krc_port"] = "49938";
+  CHECK(mentions(refused(j), "must be an integer in [1, 65535]"));
+  j = fri_config();
+  j["fri"]["arms"][0]["krc_port"] = 49938.5;
+  CHECK(mentions(refused(j), "must be an integer"));
+  j = fri_config();
+  j["real_time"] = {{"priority", -1}};
+  CHECK(mentions(refused(j), "'real_time.priority' -1 is not in [1, 99]"));
+  j = fri_config();
+  j["controller"] = {{"damping_ratio", 0}};
+  CHECK(mentions(refused(j), "'controller.damping_ratio' 0 is not in (0, 4]"));
+  j = fri_config();
+  j["controller"] = {{"max_absolute_force_N", -60}};
+  CHECK(mentions(refused(j), "'controller.max_absolute_force_N'"));
+  j = fri_config();
+  j["controller"] = {{"stiffness_mode", "forces"}};
+  CHECK(mentions(refused(j), "\"forces\" is not one of \"force\", \"acceleration\""));
+  j = fri_config();
+  j["fri"]["arms"][1]["krc_address"] = "10.0.0.300";
+  CHECK(mentions(refused(j), "is not an IPv4 address"));
+  j = fri_config();
+  j["save_skill_after_repetition"] = "yes";
+  CHECK(mentions(refused(j), "must be true or false"));
+  CHECK(mentions(refused(json::array()), "must be a JSON object"));
+}
+
+TEST(RunConfig, TheTransportsSectionIsRequiredAndTheOthersRefused) {
+  CHECK(mentions(refused(json::object()), "'transport' is required"));
+  json j = fri_config();
+  j["transport"] = "profinet";
+  CHECK(mentions(refused(j), "\"profinet\" is not one of"));
+  j = fri_config();
+  j.erase("fri");
+  CHECK(mentions(refused(j), "'fri' is required with transport \"fri\""));
+  j = fri_config();
+  j["can"] = {{"interfaces", {"can0", "can1"}}};
+  CHECK(mentions(refused(j), "'can' is not used with transport \"fri\""));
+  // every KRC's address is required: no "answer whoever sent the last datagram"
+  j = fri_config();
+  j["fri"]["arms"][0].erase("krc_address");
+  CHECK(mentions(refused(j), "'fri.arms[0].krc_address' is required"));
+  j = fri_config();
+  j["fri"]["arms"][1]["local_port"] = 49938;
+  CHECK(mentions(refused(j), "must differ from arm 1's"));
+  j = json::parse(R"({"transport": "cia402-can", "can": {"interfaces": ["can0", "can0"]}})");
+  CHECK(mentions(refused(j), "two different interfaces"));
+  j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"interface": "eth1", "peer_mac": "02:00:00:00:00"}})");
+  CHECK(mentions(refused(j), "is not a MAC address"));
+  j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"interface": "a-name-far-too-long-for-linux", "peer_mac": "02:00:00:00:00:01"}})");
+  CHECK(mentions(refused(j), "is not a network interface name"));
+  j = fri_config();
+  j["save_skill_after_repetition"] = true;
+  CHECK(mentions(refused(j), "needs a 'skill_file'"));
+}
+
+TEST(RunConfig, AFileThatIsNotJsonOrMissingIsRefused) {
+  RunConfig c;
+  std::string error;
+  CHECK_FALSE(load_config("/nonexistent/coop-run.json", c, error));
+  CHECK(mentions(error, "cannot read"));
+  CHECK_FALSE(load_config(std::string(COOP_DOCS_DIR) + "/controller.md", c, error));
+  CHECK(mentions(error, "is not valid JSON"));
+}
