@@ -29,9 +29,10 @@ if(NOT COOP_BOARD)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
   target_compile_options(coop_hal_mjcf PRIVATE -Wall -Wextra -Wshadow -Werror)
 
-  # The porting layer's POSIX services as hal interfaces: the clocks (coop/hal/posix/periodic_pacer.hpp) and
-  # a skill in a file (coop/hal/posix/skill_file.hpp).
-  add_library(coop_hal_posix STATIC posix/skill_file.cpp)
+  # The porting layer's POSIX services as hal interfaces: the clocks (coop/hal/posix/periodic_pacer.hpp), a
+  # skill in a file (coop/hal/posix/skill_file.hpp) and the 1 kHz loop of a host program on its real-time
+  # thread (coop/hal/posix/real_time_loop.hpp).
+  add_library(coop_hal_posix STATIC posix/skill_file.cpp posix/real_time_loop.cpp)
   add_library(coop::hal_posix ALIAS coop_hal_posix)
   target_link_libraries(coop_hal_posix PUBLIC coop::hal coop::platform_posix)
   target_compile_options(coop_hal_posix PRIVATE -Wall -Wextra -Wshadow -Werror)

@@ -1,0 +1,140 @@
+// The 1 kHz loop of a host program that drives the robots (libfranka's loop that owns read/limit/write, on
+// a POSIX real-time thread): one thread reads the port, applies the operator's commands between two cycles,
+// ticks the controller and writes; nothing else. It never allocates, locks or makes a system call other than
+// the port's own I/O and the clock's sleep: commands come in and answers, tick records go out through
+// lock-free single-producer / single-consumer rings (SpscRing), and the controller's learning runs in a second,
+// normal-priority thread (Controller::background_step, docs/controller.md "Learning outside the tick").
+//
+//   RealTimeLoop loop(port, controller);
+//   if (!loop.start(config, why)) ...                  // the real-time setup is checked and reported
+//   loop.post(LoopCommand::kStartDemonstration);       // from the console thread
+//   LoopAnswer a; while (loop.answer(a)) ...           // each command's status, in order
+//   TickRecord r; while (loop.record(r)) ...           // the writer thread's log (dropped when it lags)
+//   loop.stop();                                       // joins both threads
+//
+// Overruns: a cycle whose work (read to the end of write) takes longer than the period, or whose wake-up is a
+// whole period late, counts as one.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+
+#include "coop/controller/controller.hpp"
+#include "coop/hal/control_cycle.hpp"
+#include "coop/hal/robot_port.hpp"
+#include "coop/hal/spsc_ring.hpp"
+#include "coop/platform/posix/periodic_clock.hpp"
+
+namespace coop::hal::posix {
+
+/// An operator's command, applied by the loop's thread between two cycles (the Controller's API).
+enum class LoopCommand : std::uint8_t {
+  kStartDemonstration,
+  kStopDemonstration,
+  kStartRepetition,
+  kStartReturn,
+  kAbort,
+  kClearFault,
+};
+[[nodiscard]] const char* to_string(LoopCommand command) noexcept;
+
+/// What a command did: the Controller's status (kWrongState with the state that forbade it, ...).
+struct LoopAnswer {
+  LoopCommand command = LoopCommand::kAbort;
+  Status status = Status::kOk;
+  ControllerState state_before = ControllerState::kIdle;
+  std::uint64_t cycle = 0;  ///< the cycle before which it was applied
+};
+
+/// One cycle for the log (plain numbers: copied through the ring).
+struct TickRecord {
+  std::uint64_t cycle = 0;
+  std::int64_t t_ns = 0;          ///< CLOCK_MONOTONIC at the start of the cycle's work
+  std::int64_t work_ns = 0;       ///< read to the end of write
+  std::int64_t lateness_ns = 0;   ///< wake-up after the deadline (paced loops)
+  ControllerState state = ControllerState::kIdle;
+  Status status = Status::kOk;    ///< the tick's
+  std::uint32_t repetition = 0;
+  double x = 1, nu = 1, v_a = 0;
+  double k_path[3] = {0, 0, 0};
+  double p_desired[3] = {0, 0, 0}, p_measured[3] = {0, 0, 0};
+  double tau[14] = {};
+  bool learning_pending = false;
+};
+
+struct LoopConfig {
+  coop::posix::RealTimeRequest real_time{};
+  /// Refuse to start when the system does not grant everything in real_time (a real robot); false: start and
+  /// report what was refused (simulation, tests).
+  bool require_real_time = true;
+  std::int64_t period_ns = 1'000'000;
+  /// The loop sleeps to each cycle's deadline itself. False when the port's read() waits for the robot (FRI:
+  /// the KRC's measurement paces the loop).
+  bool pace = true;
+  /// Called once on the loop's thread before its first cycle (naming the thread, a test's bookkeeping).
+  void (*on_thread_start)() = nullptr;
+};
+
+/// Counters the loop's thread keeps (read them from any thread).
+struct LoopStats {
+  std::uint64_t cycles = 0;
+  std::uint64_t overruns = 0;
+  std::int64_t worst_work_ns = 0;
+  std::int64_t worst_lateness_ns = 0;
+  std::uint64_t dropped_records = 0;  ///< the writer did not keep up: records the ring refused
+  std::uint64_t dropped_answers = 0;
+};
+
+class RealTimeLoop {
+ public:
+  static constexpr std::size_t kRecordRing = 4096;  ///< 4 s of records at 1 kHz
+  static constexpr std::size_t kCommandRing = 64;
+
+  RealTimeLoop(RobotPort& port, Controller& controller) noexcept : port_(port), controller_(controller) {}
+  ~RealTimeLoop() { stop(); }
+  RealTimeLoop(const RealTimeLoop&) = delete;
+  RealTimeLoop& operator=(const RealTimeLoop&) = delete;
+
+  /// Start the loop's thread and the learning thread. false (nothing running) with the reason in `why` when a
+  /// thread cannot start or, with require_real_time, when the real-time setup is incomplete (setup() says
+  /// what was refused).
+  [[nodiscard]] bool start(const LoopConfig& config, std::string& why);
+  /// Ask both threads to end after the current cycle and join them. Idempotent.
+  void stop() noexcept;
+  [[nodiscard]] bool running() const noexcept { return running_.load(std::memory_order_acquire); }
+
+  /// From one producer thread (the console): false when the command ring is full.
+  [[nodiscard]] bool post(LoopCommand command) noexcept { return commands_.try_push(command); }
+  /// From one consumer thread: the next answer, in the order of the commands.
+  [[nodiscard]] bool answer(LoopAnswer& out) noexcept { return answers_.try_pop(out); }
+  /// From one consumer thread (the writer): the next tick record.
+  [[nodiscard]] bool record(TickRecord& out) noexcept { return records_.try_pop(out); }
+
+  [[nodiscard]] LoopStats stats() const noexcept;
+  /// What the real-time setup of the loop's thread got (valid once start() returned).
+  [[nodiscard]] const coop::posix::RealTimeSetup& setup() const noexcept { return setup_; }
+  [[nodiscard]] const ControlCycle& cycle() const noexcept { return cycle_; }
+
+ private:
+  void run_loop() noexcept;
+  void run_learning() noexcept;
+  void apply_commands(std::uint64_t cycle) noexcept;
+
+  RobotPort& port_;
+  Controller& controller_;
+  ControlCycle cycle_{BackgroundSchedule::kElsewhere};
+  LoopConfig config_{};
+  coop::posix::RealTimeSetup setup_{};
+  std::thread loop_thread_, learning_thread_;
+  std::atomic<bool> running_{false}, stop_{false};
+  std::atomic<int> setup_state_{0};  ///< 0 pending, 1 granted (or not required), 2 refused
+  SpscRing<LoopCommand, kCommandRing> commands_;
+  SpscRing<LoopAnswer, kCommandRing> answers_;
+  SpscRing<TickRecord, kRecordRing> records_;
+  std::atomic<std::uint64_t> cycles_{0}, overruns_{0}, dropped_answers_{0};
+  std::atomic<std::int64_t> worst_work_ns_{0}, worst_lateness_ns_{0};
+};
+
+}  // namespace coop::hal::posix

@@ -1,0 +1,187 @@
+// The 1 kHz loop of a host program (coop/hal/posix/real_time_loop.hpp), in real time on the model plant
+// through the simulation port: commands applied between cycles and answered in order, a record per cycle,
+// the learning in its own thread, and no allocation on the loop's thread.
+#include <CppUTest/TestHarness.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <sched.h>
+#include <string>
+#include <thread>
+
+#include "coop/hal/posix/real_time_loop.hpp"
+#include "coop/hal/sim/model_plant.hpp"
+#include "coop/hal/sim/scene.hpp"
+#include "coop/hal/sim/sim_robot_port.hpp"
+
+using namespace coop;
+using namespace coop::hal;
+using namespace coop::hal::posix;
+
+// Every allocation on a thread that marked itself is counted: malloc, calloc and realloc are interposed here
+// and forward to glibc's (operator new ends in malloc). Not in the sanitizer builds, whose runtimes own malloc.
+namespace {
+thread_local bool t_counting = false;
+std::atomic<long> g_counted_allocations{0};
+void mark_this_thread() { t_counting = true; }
+void count() {
+  if (t_counting) g_counted_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kAllocationsCounted = false;
+#else
+constexpr bool kAllocationsCounted = true;
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t n) {
+  count();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  count();
+  return __libc_realloc(p, n);
+}
+}
+#endif
+
+namespace {
+
+struct World {
+  sim::SceneParams scene = sim::default_scene();
+  sim::ModelPlant plant;
+  std::unique_ptr<sim::SimRobotPort> port;
+  std::unique_ptr<Controller> controller = std::make_unique<Controller>();
+  World() {
+    CHECK(ok(plant.configure(scene)));
+    Vec14 q;
+    q << scene.model.q_home[0], scene.model.q_home[1];
+    CHECK(ok(plant.reset(q)));
+    port = std::make_unique<sim::SimRobotPort>(plant, sim::SimPortConfig{});
+    CHECK(ok(controller->init(scene.model, ControllerParams{})));
+  }
+};
+
+LoopConfig quiet_config() {
+  LoopConfig c;
+  c.real_time.fifo_priority = 0;  // no privileges needed: the test runs anywhere
+  c.real_time.lock_memory = false;
+  c.on_thread_start = &mark_this_thread;
+  return c;
+}
+
+/// The answer to the next command, waiting up to a second.
+LoopAnswer next_answer(RealTimeLoop& loop) {
+  LoopAnswer a;
+  for (int i = 0; i < 1000; ++i) {
+    if (loop.answer(a)) return a;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  FAIL("no answer within 1 s");
+  return a;
+}
+
+}  // namespace
+
+TEST_GROUP(RealTimeLoop){};
+
+TEST(RealTimeLoop, CommandsAreAnsweredInOrderEveryCycleIsRecordedAndTheLoopNeverAllocates) {
+  if (kAllocationsCounted) {  // the counter sees an allocation on a marked thread
+    g_counted_allocations.store(0);
+    t_counting = true;
+    const std::string text(1000, 'x');
+    t_counting = false;
+    CHECK_EQUAL(1000u, text.size());
+    CHECK(g_counted_allocations.load() >= 1);
+  }
+  World w;
+  RealTimeLoop loop(*w.port, *w.controller);
+  std::string why;
+  g_counted_allocations.store(0);
+  CHECK(loop.start(quiet_config(), why));
+  CHECK(loop.running());
+  std::uint64_t records = 0, last_cycle = 0, gaps = 0;
+  auto drain = [&] {
+    TickRecord r;
+    while (loop.record(r)) {
+      if (records > 0 && r.cycle != last_cycle + 1) ++gaps;
+      last_cycle = r.cycle;
+      ++records;
+    }
+  };
+  auto run_for = [&](int ms) {
+    for (int i = 0; i < ms; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      drain();
+    }
+  };
+  run_for(200);  // Idle: the arms held by gravity compensation
+  CHECK(loop.post(LoopCommand::kStartRepetition));  // no skill yet: refused with the reason
+  CHECK(loop.post(LoopCommand::kStartDemonstration));
+  LoopAnswer a = next_answer(loop);
+  CHECK(a.command == LoopCommand::kStartRepetition);
+  CHECK(a.status == Status::kWrongState);
+  CHECK(a.state_before == ControllerState::kIdle);
+  a = next_answer(loop);
+  CHECK(a.command == LoopCommand::kStartDemonstration);
+  CHECK(ok(a.status));
+  run_for(500);
+  CHECK(loop.post(LoopCommand::kStopDemonstration));
+  a = next_answer(loop);
+  CHECK(ok(a.status));
+  CHECK(a.state_before == ControllerState::kDemonstrating);
+  // the learning thread encodes the demonstration while the loop keeps its period
+  TickRecord r;
+  bool ready = false;
+  for (int i = 0; i < 10000 && !ready; ++i) {  // at most 10 s (the sanitizer builds are slow)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (loop.record(r)) {
+      if (records > 0 && r.cycle != last_cycle + 1) ++gaps;
+      last_cycle = r.cycle;
+      ++records;
+      ready = ready || r.state == ControllerState::kReady || r.state == ControllerState::kIdle;
+    }
+  }
+  CHECK(loop.post(LoopCommand::kClearFault));  // not faulted: refused
+  a = next_answer(loop);
+  CHECK(a.status == Status::kWrongState);
+  loop.stop();
+  drain();
+  CHECK_FALSE(loop.running());
+  CHECK(ready);  // encoding ended (Ready with the skill, or Idle when the standing demonstration was refused)
+  const LoopStats s = loop.stats();
+  CHECK(s.cycles > 0);
+  CHECK_EQUAL(s.cycles, records + s.dropped_records);
+  if (s.dropped_records == 0) CHECK_EQUAL(0u, gaps);  // consecutive cycles; gaps only where records were dropped
+  CHECK_EQUAL(0u, s.dropped_answers);
+  CHECK(s.worst_work_ns > 0);
+  if (kAllocationsCounted) CHECK_EQUAL(0, g_counted_allocations.load());  // the loop's thread never allocated
+}
+
+TEST(RealTimeLoop, ARealTimeSetupTheSystemRefusesStopsTheStartWithItsReason) {
+  World w;
+  RealTimeLoop loop(*w.port, *w.controller);
+  LoopConfig c = quiet_config();
+  c.real_time.cpu = CPU_SETSIZE + 5;  // no such CPU
+  std::string why;
+  CHECK_FALSE(loop.start(c, why));
+  CHECK_FALSE(loop.running());
+  CHECK(why.find("real-time setup is incomplete") != std::string::npos);
+  CHECK(why.find("CPU") != std::string::npos);
+  // the same without the requirement: it runs and says what it did not get
+  c.require_real_time = false;
+  CHECK(loop.start(c, why));
+  CHECK_FALSE(loop.setup().cpu_pinned);
+  for (int i = 0; i < 5000 && loop.stats().cycles < 5; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  loop.stop();
+  CHECK(loop.stats().cycles >= 5);
+}
