@@ -2,7 +2,8 @@
 #  coop::platform        the console interface of platform/include/coop/platform/console.h (stdout, exit)
 #  coop::platform_posix  real-time pacing of the control loop: absolute-deadline clock_nanosleep,
 #                        SCHED_FIFO, mlockall and CPU affinity when permitted, late-cycle statistics
-#                        (docs/simulation.md); whole-file reads and atomic, durable replacement (file_io.hpp)
+#                        (docs/simulation.md); whole-file reads and atomic, durable replacement (file_io.hpp);
+#                        an owner-only, line-oriented control socket (control_socket.hpp)
 add_library(coop_platform STATIC console_posix.cpp)
 add_library(coop::platform ALIAS coop_platform)
 target_include_directories(coop_platform PUBLIC
@@ -10,7 +11,7 @@ target_include_directories(coop_platform PUBLIC
 target_compile_options(coop_platform PRIVATE -Wall -Wextra -Werror)
 
 find_package(Threads REQUIRED)
-add_library(coop_platform_posix STATIC src/periodic_clock.cpp src/udp_socket.cpp src/file_io.cpp)
+add_library(coop_platform_posix STATIC src/periodic_clock.cpp src/udp_socket.cpp src/file_io.cpp src/control_socket.cpp)
 add_library(coop::platform_posix ALIAS coop_platform_posix)
 target_include_directories(coop_platform_posix PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -1,0 +1,131 @@
+// The local control socket (coop/platform/posix/control_socket.hpp): owner-only, one line per command, one
+// answer per line, in order.
+#include <CppUTest/TestHarness.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include "coop/platform/posix/control_socket.hpp"
+
+using coop::posix::ControlLine;
+using coop::posix::ControlSocket;
+
+namespace {
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string t = std::string(base ? base : "/tmp") + "/coop-ctl-XXXXXX";
+    CHECK(::mkdtemp(&t[0]) != nullptr);  // mode 0700
+    path = t;
+  }
+  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
+};
+
+int connect_to(const std::string& path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
+  CHECK(::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0);
+  return fd;
+}
+
+void send_text(int fd, const char* text) { CHECK(::send(fd, text, std::strlen(text), 0) == ssize_t(std::strlen(text))); }
+
+std::string receive_line(int fd) {
+  std::string s;
+  char c = 0;
+  while (::recv(fd, &c, 1, 0) == 1 && c != '\n') s += c;
+  return s;
+}
+
+ControlLine next_line(ControlSocket& s) {
+  ControlLine l;
+  for (int i = 0; i < 100; ++i) {
+    if (s.poll(l, 10)) return l;
+  }
+  FAIL("no line within 1 s");
+  return l;
+}
+
+}  // namespace
+
+TEST_GROUP(ControlSocket){};
+
+TEST(ControlSocket, LinesArriveInOrderAndEachGetsItsAnswer) {
+  TempDir d;
+  const std::string path = d.path + "/control.sock";
+  ControlSocket s;
+  std::string why;
+  CHECK(s.open(path, why));
+  struct stat st {};
+  CHECK(::lstat(path.c_str(), &st) == 0);
+  CHECK(S_ISSOCK(st.st_mode));
+  CHECK_EQUAL(0600, int(st.st_mode & 0777));
+  const int c = connect_to(path);
+  send_text(c, "demonstrate\nstatus\r\nsto");  // two lines and the start of a third
+  ControlLine l = next_line(s);
+  STRCMP_EQUAL("demonstrate", l.text.c_str());
+  CHECK(s.answer(l.client, "ok demonstrate"));
+  l = next_line(s);
+  STRCMP_EQUAL("status", l.text.c_str());
+  CHECK(s.answer(l.client, "ok idle"));
+  CHECK_FALSE(s.poll(l, 20));  // "sto" is not a line yet
+  send_text(c, "p\n");
+  l = next_line(s);
+  STRCMP_EQUAL("stop", l.text.c_str());
+  STRCMP_EQUAL("ok demonstrate", receive_line(c).c_str());
+  STRCMP_EQUAL("ok idle", receive_line(c).c_str());
+  ::close(c);
+  s.close();
+  CHECK(::lstat(path.c_str(), &st) != 0);  // the socket file is gone
+}
+
+TEST(ControlSocket, ALineTooLongIsRefusedAndTheClientDropped) {
+  TempDir d;
+  ControlSocket s;
+  std::string why;
+  CHECK(s.open(d.path + "/control.sock", why));
+  const int c = connect_to(d.path + "/control.sock");
+  const std::string flood(ControlSocket::kMaxLine + 10, 'x');
+  send_text(c, flood.c_str());
+  ControlLine l;
+  for (int i = 0; i < 20; ++i) CHECK_FALSE(s.poll(l, 5));
+  STRCMP_EQUAL("error: line too long", receive_line(c).c_str());
+  ::close(c);
+}
+
+TEST(ControlSocket, ADirectoryOthersCanWriteOrSomethingElseAtThePathIsRefused) {
+  TempDir d;
+  ControlSocket s;
+  std::string why;
+  CHECK(::chmod(d.path.c_str(), 0777) == 0);
+  CHECK_FALSE(s.open(d.path + "/control.sock", why));
+  CHECK(why.find("nobody else can write") != std::string::npos);
+  CHECK(::chmod(d.path.c_str(), 0700) == 0);
+  const std::string file = d.path + "/control.sock";
+  CHECK(std::system(("touch '" + file + "'").c_str()) == 0);
+  CHECK_FALSE(s.open(file, why));
+  CHECK(why.find("is not a socket") != std::string::npos);
+  CHECK_FALSE(s.open(d.path + "/missing/control.sock", why));
+  // a stale socket file of an earlier run (bound, never removed: a crash) is replaced
+  CHECK(::unlink(file.c_str()) == 0);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strncpy(a.sun_path, file.c_str(), sizeof a.sun_path - 1);
+  CHECK(::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0);
+  ::close(fd);
+  struct stat st {};
+  CHECK(::lstat(file.c_str(), &st) == 0 && S_ISSOCK(st.st_mode));
+  CHECK(s.open(file, why));
+  const int c = connect_to(file);  // the new socket listens there
+  ::close(c);
+}
