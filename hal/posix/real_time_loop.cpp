@@ -13,6 +13,7 @@ const char* to_string(LoopCommand command) noexcept {
     case LoopCommand::kStartReturn: return "return";
     case LoopCommand::kAbort: return "abort";
     case LoopCommand::kClearFault: return "clear fault";
+    case LoopCommand::kSnapshotSkill: return "snapshot skill";
   }
   return "unknown command";
 }
@@ -84,6 +85,10 @@ void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
       case LoopCommand::kStartReturn: a.status = controller_.start_return(); break;
       case LoopCommand::kAbort: a.status = controller_.abort(); break;
       case LoopCommand::kClearFault: a.status = controller_.clear_fault(); break;
+      case LoopCommand::kSnapshotSkill:
+        a.status = controller_.has_skill() ? Status::kOk : Status::kNotReady;
+        if (ok(a.status)) *snapshot_ = controller_.skill();  // a copy into storage made before the loop ran
+        break;
     }
     if (!answers_.try_push(a)) dropped_answers_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -104,8 +109,8 @@ void RealTimeLoop::run_loop() noexcept {
       clock.wait_next_cycle();
       lateness = clock.stats().last_lateness_ns;
     }
+    (void)cycle_.read(port_);  // with a port that paces the loop, this waits for the robot's measurement
     const std::int64_t t0 = coop::posix::monotonic_ns();
-    (void)cycle_.read(port_);
     apply_commands(cycle);
     (void)cycle_.control(controller_);
     (void)cycle_.write(port_);

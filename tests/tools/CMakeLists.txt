@@ -11,3 +11,10 @@ if(TARGET coop_run_config)
   coop_add_test(coop_test_run_config SOURCES test_run_config.cpp LIBS coop_run_config)
   target_compile_definitions(coop_test_run_config PRIVATE COOP_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 endif()
+# coop-run against fri-robot-sim as separate processes in real time (docs/deployment-config.md).
+# Real time: in the optimised build only (the sanitizer build's slower processes would test the machine).
+if(TARGET coop-run AND TARGET fri-robot-sim AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME coop_run_end_to_end
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_end_to_end.sh $<TARGET_FILE:fri-robot-sim> $<TARGET_FILE:coop-run>)
+  set_tests_properties(coop_run_end_to_end PROPERTIES TIMEOUT 300 LABELS "coop-run;realtime")
+endif()

@@ -92,10 +92,10 @@ TEST(RunConfig, WrongTypesAndValuesOutOfRangeNameTheKeyAndTheRange) {
   j["fri"]["arms"][0]["krc_port"] = 70000;
   std::string e = refused(j);
   CHECK(mentions(e, "'fri.arms[0].krc_port'"));
-  CHECK(mentions(e, "70000 is not in [1, 65535]"));
+  CHECK(mentions(e, "70000 is not in [0, 65535]"));
   j = fri_config();
   j["fri"]["arms"][0]["krc_port"] = "49938";
-  CHECK(mentions(refused(j), "must be an integer in [1, 65535]"));
+  CHECK(mentions(refused(j), "must be an integer in [0, 65535]"));
   j = fri_config();
   j["fri"]["arms"][0]["krc_port"] = 49938.5;
   CHECK(mentions(refused(j), "must be an integer"));

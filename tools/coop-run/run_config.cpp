@@ -171,7 +171,7 @@ bool read_fri(Reader r, FriSettings& f) {
     FriArmEndpoint& e = f.arms[i];
     if (!a.only({"local_address", "local_port", "krc_address", "krc_port"}) || !a.ipv4("local_address", e.local_address) ||
         !a.integer("local_port", 1, 65535, e.local_port) || !a.ipv4("krc_address", e.krc_address, true) ||
-        !a.integer("krc_port", 1, 65535, e.krc_port)) {
+        !a.integer("krc_port", 0, 65535, e.krc_port)) {
       return false;
     }
   }

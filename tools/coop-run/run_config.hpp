@@ -22,7 +22,7 @@ struct FriArmEndpoint {
   std::string local_address = "0.0.0.0";
   std::uint16_t local_port = 49938;
   std::string krc_address;  ///< required: datagrams from any other address are dropped and counted
-  std::uint16_t krc_port = 49938;
+  std::uint16_t krc_port = 0;  ///< the KRC's source port; 0: any port of krc_address
 };
 
 struct FriSettings {

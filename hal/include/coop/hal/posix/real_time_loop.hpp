@@ -12,11 +12,12 @@
 //   TickRecord r; while (loop.record(r)) ...           // the writer thread's log (dropped when it lags)
 //   loop.stop();                                       // joins both threads
 //
-// Overruns: a cycle whose work (read to the end of write) takes longer than the period, or whose wake-up is a
-// whole period late, counts as one.
+// Overruns: a cycle whose work (from the measurement read to the end of write) takes longer than the period,
+// or whose wake-up is a whole period late, counts as one.
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <cstdint>
 #include <string>
 #include <thread>
@@ -37,6 +38,9 @@ enum class LoopCommand : std::uint8_t {
   kStartReturn,
   kAbort,
   kClearFault,
+  /// Copy the active skill into the loop's snapshot (skill_snapshot()): the Controller's skill may only be read
+  /// on the loop's thread. kNotReady when there is no skill.
+  kSnapshotSkill,
 };
 [[nodiscard]] const char* to_string(LoopCommand command) noexcept;
 
@@ -51,8 +55,8 @@ struct LoopAnswer {
 /// One cycle for the log (plain numbers: copied through the ring).
 struct TickRecord {
   std::uint64_t cycle = 0;
-  std::int64_t t_ns = 0;          ///< CLOCK_MONOTONIC at the start of the cycle's work
-  std::int64_t work_ns = 0;       ///< read to the end of write
+  std::int64_t t_ns = 0;          ///< CLOCK_MONOTONIC when the measurement was read
+  std::int64_t work_ns = 0;       ///< from the measurement read to the end of write
   std::int64_t lateness_ns = 0;   ///< wake-up after the deadline (paced loops)
   ControllerState state = ControllerState::kIdle;
   Status status = Status::kOk;    ///< the tick's
@@ -116,6 +120,8 @@ class RealTimeLoop {
   /// What the real-time setup of the loop's thread got (valid once start() returned).
   [[nodiscard]] const coop::posix::RealTimeSetup& setup() const noexcept { return setup_; }
   [[nodiscard]] const ControlCycle& cycle() const noexcept { return cycle_; }
+  /// The skill the last kSnapshotSkill copied; read it after its answer arrived (the answer ring orders it).
+  [[nodiscard]] const Skill& skill_snapshot() const noexcept { return *snapshot_; }
 
  private:
   void run_loop() noexcept;
@@ -124,6 +130,7 @@ class RealTimeLoop {
 
   RobotPort& port_;
   Controller& controller_;
+  std::unique_ptr<Skill> snapshot_ = std::make_unique<Skill>();  ///< allocated once, before the loop runs
   ControlCycle cycle_{BackgroundSchedule::kElsewhere};
   LoopConfig config_{};
   coop::posix::RealTimeSetup setup_{};

@@ -1,0 +1,375 @@
+// coop-run: the controller on the real robots (docs/deployment-config.md).
+//
+//   coop-run --config FILE [--skill FILE] [--control-socket PATH] [--allow-non-rt] [--seconds S] [--quiet]
+//
+// The configuration is validated whole first; then the skill file (when given) is loaded and checked, the
+// robot port opened, and the 1 kHz loop started on its real-time thread (hal::posix::RealTimeLoop): the start
+// is refused when the system does not grant the real-time setup, unless --allow-non-rt. Operator commands, one
+// per line, come from the terminal (standard input) and from the optional control socket; each gets one answer
+// line. The main thread is the console and the log writer: it drains the loop's records into ticks.csv and
+// prints a status line once a second. Transports: FRI (both arms over UDP). The CiA 402 configurations are
+// validated but not run by this version (the program says so and exits).
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <deque>
+#include <iostream>
+
+#include <poll.h>
+#include <unistd.h>
+
+#include "coop/controller/controller.hpp"
+#include "coop/hal/fri/fri_robot_port.hpp"
+#include "coop/hal/fri/posix/fri_udp_transport.hpp"
+#include "coop/hal/posix/real_time_loop.hpp"
+#include "coop/hal/posix/skill_file.hpp"
+#include "coop/math/quaternion.hpp"
+#include "coop/model/bimanual_model.hpp"
+#include "coop/platform/posix/control_socket.hpp"
+#include "coop/tools/cli.hpp"
+#include "run_config.hpp"
+
+using namespace coop;
+namespace cli = coop::tools::cli;
+namespace fs = std::filesystem;
+using coop::hal::posix::LoopAnswer;
+using coop::hal::posix::LoopCommand;
+using coop::hal::posix::RealTimeLoop;
+using coop::hal::posix::TickRecord;
+
+namespace {
+
+std::atomic<bool> g_quit{false};
+void on_signal(int) { g_quit.store(true); }
+
+const char* const kHelp =
+    "commands: demonstrate, stop, repeat, return, abort, clear, save, status, help, quit";
+
+Pose pose_from(const Vec3& p, const Vec3& rpy) {
+  Pose pose;
+  pose.p = p;
+  pose.R = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+            Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+               .toRotationMatrix();
+  return pose;
+}
+
+/// Lines typed in the terminal, read by a thread of their own (a blocking read never holds the console).
+class StdinLines {
+ public:
+  void start() {
+    thread_ = std::thread([this] {
+      std::string line;
+      while (std::getline(std::cin, line)) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        lines_.push_back(line);
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      closed_ = true;
+    });
+    thread_.detach();  // ends with the process (a blocking read cannot be interrupted portably)
+  }
+  bool next(std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (lines_.empty()) return false;
+    line = lines_.front();
+    lines_.pop_front();
+    return true;
+  }
+
+ private:
+  std::thread thread_;
+  std::mutex mutex_;
+  std::deque<std::string> lines_;
+  bool closed_ = false;
+};
+
+struct Program {
+  coop::tools::run::RunConfig config;
+  std::string skill_path;
+  std::unique_ptr<Controller> controller = std::make_unique<Controller>();
+  RealTimeLoop* loop = nullptr;
+  TickRecord last{};
+  bool has_last = false;
+  std::ofstream ticks;
+  std::uint32_t saved_repetition = 0;
+
+  /// Post a command and wait (up to 2 s) for its answer.
+  bool run_command(LoopCommand c, LoopAnswer& a) {
+    if (!loop->post(c)) return false;
+    for (int i = 0; i < 2000; ++i) {
+      drain_records();
+      if (loop->answer(a)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return false;
+  }
+
+  std::string save_skill() {
+    if (skill_path.empty()) return "error save: no skill_file in the configuration and no --skill";
+    LoopAnswer a;
+    if (!run_command(LoopCommand::kSnapshotSkill, a)) return "error save: the loop did not answer";
+    if (!ok(a.status)) return "error save: no skill yet";
+    const hal::posix::SkillFileOutcome o = hal::posix::save_skill_file(skill_path.c_str(), loop->skill_snapshot());
+    if (!o.file.ok()) return std::string("error save: ") + o.file.step + ": " + std::strerror(o.file.error);
+    if (!ok(o.skill)) return std::string("error save: the skill store refused it: ") + to_string(o.skill);
+    saved_repetition = loop->skill_snapshot().repetitions;
+    return "ok save " + skill_path + " (" + std::to_string(saved_repetition) + " repetitions learned)";
+  }
+
+  std::string status_line() const {
+    if (!has_last) return "ok status: no cycle yet";
+    char b[256];
+    std::snprintf(b, sizeof b, "ok status: %s, repetition %u, x %.3f, nu %.2f, k_n/k_b/k_t %.0f/%.0f/%.0f N/m, cycle %llu",
+                  to_string(last.state), last.repetition, last.x, last.nu, last.k_path[0], last.k_path[1],
+                  last.k_path[2], static_cast<unsigned long long>(last.cycle));
+    return b;
+  }
+
+  /// One operator line to its answer.
+  std::string handle(const std::string& line, bool& quit) {
+    struct Entry {
+      const char* word;
+      LoopCommand command;
+    };
+    static const Entry kCommands[] = {{"demonstrate", LoopCommand::kStartDemonstration},
+                                      {"stop", LoopCommand::kStopDemonstration},
+                                      {"repeat", LoopCommand::kStartRepetition},
+                                      {"return", LoopCommand::kStartReturn},
+                                      {"abort", LoopCommand::kAbort},
+                                      {"clear", LoopCommand::kClearFault}};
+    if (line == "quit") {
+      quit = true;
+      return "ok quit";
+    }
+    if (line == "help" || line.empty()) return std::string("ok ") + kHelp;
+    if (line == "status") return status_line();
+    if (line == "save") return save_skill();
+    for (const Entry& e : kCommands) {
+      if (line != e.word) continue;
+      LoopAnswer a;
+      if (!run_command(e.command, a)) return std::string("error ") + e.word + ": the loop did not answer";
+      if (ok(a.status)) return std::string("ok ") + e.word;
+      return std::string("error ") + e.word + ": " + to_string(a.status) + " (state " + to_string(a.state_before) + ")";
+    }
+    return "error: unknown command '" + line + "' (" + kHelp + ")";
+  }
+
+  void drain_records() {
+    TickRecord r;
+    while (loop->record(r)) {
+      if (ticks.is_open()) {
+        char b[512];
+        std::snprintf(b, sizeof b,
+                      "%llu,%.6f,%s,%u,%.6f,%.4f,%.5f,%.2f,%.2f,%.2f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.1f,%.1f\n",
+                      static_cast<unsigned long long>(r.cycle), double(r.t_ns) * 1e-9, to_string(r.state),
+                      r.repetition, r.x, r.nu, r.v_a, r.k_path[0], r.k_path[1], r.k_path[2], r.p_desired[0],
+                      r.p_desired[1], r.p_desired[2], r.p_measured[0], r.p_measured[1], r.p_measured[2],
+                      double(r.work_ns) * 1e-3, double(r.lateness_ns) * 1e-3);
+        ticks << b;
+      }
+      last = r;
+      has_last = true;
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Program prog;
+  std::string config_path, socket_path;
+  bool allow_non_rt = false, quiet = false;
+  double seconds = 0;
+  {
+    cli::Args args("coop-run", argc, argv);
+    while (args.more()) {
+      const std::string o = args.option();
+      const char* text = nullptr;
+      bool good = true;
+      if (o == "--config") good = args.text_value(text) && (config_path = text, true);
+      else if (o == "--skill") good = args.text_value(text) && (prog.skill_path = text, true);
+      else if (o == "--control-socket") good = args.text_value(text) && (socket_path = text, true);
+      else if (o == "--allow-non-rt") allow_non_rt = true;
+      else if (o == "--seconds") good = args.real_value(seconds, 0, 1e7);
+      else if (o == "--quiet") quiet = true;
+      else if (o == "--help" || o == "-h") {
+        std::printf("usage: coop-run --config FILE [--skill FILE] [--control-socket PATH] [--allow-non-rt] "
+                    "[--seconds S] [--quiet]\n%s\n", kHelp);
+        return 0;
+      } else {
+        return args.unknown();
+      }
+      if (!good) return args.fail();
+    }
+  }
+  if (config_path.empty()) {
+    std::fprintf(stderr, "coop-run: --config FILE is required (docs/deployment-config.md)\n");
+    return 2;
+  }
+  std::string error;
+  if (!coop::tools::run::load_config(config_path, prog.config, error)) {
+    std::fprintf(stderr, "coop-run: %s\n", error.c_str());
+    return 2;
+  }
+  coop::tools::run::RunConfig& cfg = prog.config;
+  if (allow_non_rt) cfg.real_time.allow_non_rt = true;
+  if (prog.skill_path.empty()) prog.skill_path = cfg.skill_file;
+  if (cfg.transport != "fri") {
+    std::fprintf(stderr, "coop-run: transport \"%s\": the configuration is valid, but this version runs FRI only\n",
+                 cfg.transport.c_str());
+    return 2;
+  }
+
+  // the model (the default layout, with the configured grasp) and the controller
+  BimanualModel model = make_default_bimanual_model();
+  if (cfg.has_grasp) {
+    RigidBodyInertia object;
+    object.mass = cfg.grasp.mass_kg;
+    object.com = cfg.grasp.com_m;
+    object.inertia_com = cfg.grasp.inertia_kgm2.asDiagonal();
+    if (!ok(set_carried_object(model, object, pose_from(cfg.grasp.object_in_tcp1_m, cfg.grasp.object_in_tcp1_rpy_rad),
+                               pose_from(cfg.grasp.object_in_tcp2_m, cfg.grasp.object_in_tcp2_rpy_rad),
+                               cfg.grasp.share_arm1))) {
+      std::fprintf(stderr, "coop-run: the model refused the grasp\n");
+      return 2;
+    }
+  }
+  if (!ok(prog.controller->init(model, cfg.controller))) {
+    std::fprintf(stderr, "coop-run: the controller refused its parameters\n");
+    return 2;
+  }
+  if (!prog.skill_path.empty() && fs::exists(prog.skill_path)) {
+    auto skill = std::make_unique<Skill>();
+    const hal::posix::SkillFileOutcome o = hal::posix::load_skill_file(prog.skill_path.c_str(), *skill);
+    if (!o.ok()) {
+      std::fprintf(stderr, "coop-run: skill %s refused: %s\n", prog.skill_path.c_str(),
+                   !o.file.ok() ? (std::string(o.file.step) + ": " + std::strerror(o.file.error)).c_str()
+                                : to_string(o.skill));
+      return 2;
+    }
+    const Status s = prog.controller->reset_to_skill(*skill);
+    if (!ok(s)) {
+      std::fprintf(stderr, "coop-run: skill %s refused by the controller: %s\n", prog.skill_path.c_str(), to_string(s));
+      return 2;
+    }
+    prog.saved_repetition = skill->repetitions;
+    if (!quiet) std::printf("skill %s loaded (%u repetitions learned)\n", prog.skill_path.c_str(), skill->repetitions);
+  }
+
+  // the robot port: FRI, datagrams only from the configured KRCs
+  hal::fri::FriUdpConfig udp;
+  for (std::size_t a = 0; a < 2; ++a) {
+    udp.arm[a].local_address = cfg.fri.arms[a].local_address.c_str();
+    udp.arm[a].local_port = cfg.fri.arms[a].local_port;
+    udp.arm[a].peer_address = cfg.fri.arms[a].krc_address.c_str();
+    udp.arm[a].peer_port = cfg.fri.arms[a].krc_port;
+  }
+  auto transport = std::make_unique<hal::fri::FriUdpTransport>();
+  if (!ok(transport->open(udp))) {
+    std::fprintf(stderr, "coop-run: cannot open the FRI sockets (%s:%u, %s:%u)\n", udp.arm[0].local_address,
+                 unsigned(udp.arm[0].local_port), udp.arm[1].local_address, unsigned(udp.arm[1].local_port));
+    return 1;
+  }
+  hal::fri::FriPortConfig port_config;
+  port_config.cycle_s = cfg.fri.cycle_time_s;
+  auto port = std::make_unique<hal::fri::FriRobotPort>(*transport, port_config);
+
+  // logs
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  const fs::path run_dir = fs::path(cfg.log_dir) / (std::string("coop-run-") + stamp);
+  std::error_code ec;
+  fs::create_directories(run_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "coop-run: cannot create %s: %s\n", run_dir.c_str(), ec.message().c_str());
+    return 1;
+  }
+  prog.ticks.open(run_dir / "ticks.csv");
+  prog.ticks << "cycle,t_s,state,repetition,x,nu,v_a,k_n,k_b,k_t,pd_x,pd_y,pd_z,pm_x,pm_y,pm_z,work_us,lateness_us\n";
+
+  coop::posix::ControlSocket control;
+  if (!socket_path.empty() && !control.open(socket_path, error)) {
+    std::fprintf(stderr, "coop-run: control socket: %s\n", error.c_str());
+    return 1;
+  }
+
+  // the loop: the KRC's measurements pace it (read() waits for them)
+  hal::posix::LoopConfig loop_config;
+  loop_config.real_time.fifo_priority = cfg.real_time.priority;
+  loop_config.real_time.cpu = cfg.real_time.cpu;
+  loop_config.real_time.lock_memory = cfg.real_time.lock_memory;
+  loop_config.require_real_time = !cfg.real_time.allow_non_rt;
+  loop_config.pace = false;
+  auto loop = std::make_unique<RealTimeLoop>(*port, *prog.controller);
+  prog.loop = loop.get();
+  if (!loop->start(loop_config, error)) {
+    std::fprintf(stderr, "coop-run: %s (--allow-non-rt runs without it)\n", error.c_str());
+    return 1;
+  }
+  char rt_text[256];
+  (void)coop::posix::describe(loop_config.real_time, loop->setup(), rt_text, sizeof rt_text);
+  if (!quiet) std::printf("coop-run: real time: %s\n%s\n", rt_text, kHelp);
+  std::fflush(stdout);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  StdinLines input;
+  input.start();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto next_status = t0 + std::chrono::seconds(1);
+  bool quit = false;
+  while (!quit && !g_quit.load()) {
+    std::string line;
+    while (!quit && input.next(line)) std::printf("%s\n", prog.handle(line, quit).c_str());
+    coop::posix::ControlLine cl;
+    while (!quit && !socket_path.empty() && control.poll(cl, 0)) control.answer(cl.client, prog.handle(cl.text, quit));
+    prog.drain_records();
+    if (cfg.save_skill_after_repetition && prog.has_last && prog.last.state == ControllerState::kReady &&
+        prog.last.repetition > prog.saved_repetition + 1) {
+      std::printf("%s\n", prog.save_skill().c_str());  // a repetition was learned since the last save
+    }
+    const auto t = std::chrono::steady_clock::now();
+    if (!quiet && t >= next_status) {
+      std::printf("%s\n", prog.status_line().c_str() + 3);
+      next_status += std::chrono::seconds(1);
+    }
+    std::fflush(stdout);
+    if (seconds > 0 && t - t0 >= std::chrono::duration<double>(seconds)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+
+  // controlled stop: hold where the plate is, then stop the loop (the KRC leaves command mode when the
+  // answers stop: its own supervision)
+  LoopAnswer a;
+  (void)prog.run_command(LoopCommand::kAbort, a);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  loop->stop();
+  prog.drain_records();
+  const hal::posix::LoopStats s = loop->stats();
+  prog.ticks.close();
+  control.close();
+  std::ofstream run_json(run_dir / "run.json");
+  run_json << "{\n  \"transport\": \"fri\",\n  \"cycles\": " << s.cycles << ",\n  \"overruns\": " << s.overruns
+           << ",\n  \"worst_work_us\": " << double(s.worst_work_ns) * 1e-3 << ",\n  \"dropped_records\": "
+           << s.dropped_records << ",\n  \"foreign_datagrams\": [" << transport->foreign_datagrams(0) << ", "
+           << transport->foreign_datagrams(1) << "],\n  \"real_time\": \"" << rt_text << "\"\n}\n";
+  run_json.close();
+  if (!quiet) {
+    std::printf("coop-run: %llu cycles, %llu overruns, worst cycle %.0f us; logs in %s\n",
+                static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.overruns),
+                double(s.worst_work_ns) * 1e-3, run_dir.c_str());
+  }
+  std::fflush(stdout);
+  std::_Exit(0);  // the terminal's reading thread may still block in read(): end without joining it
+}
