@@ -12,21 +12,15 @@
 
 #include "coop/platform/posix/control_socket.hpp"
 
+#include "temp_dir.hpp"
+
 using coop::posix::ControlLine;
 using coop::posix::ControlSocket;
 
 namespace {
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string t = std::string(base ? base : "/tmp") + "/coop-ctl-XXXXXX";
-    CHECK(::mkdtemp(&t[0]) != nullptr);  // mode 0700
-    path = t;
-  }
-  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
-};
+using coop::test::TempDir;
+
 
 int connect_to(const std::string& path) {
   const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
@@ -60,7 +54,7 @@ ControlLine next_line(ControlSocket& s) {
 TEST_GROUP(ControlSocket){};
 
 TEST(ControlSocket, LinesArriveInOrderAndEachGetsItsAnswer) {
-  TempDir d;
+  TempDir d("coop-ctl");
   const std::string path = d.path + "/control.sock";
   ControlSocket s;
   std::string why;
@@ -89,7 +83,7 @@ TEST(ControlSocket, LinesArriveInOrderAndEachGetsItsAnswer) {
 }
 
 TEST(ControlSocket, ALineTooLongIsRefusedAndTheClientDropped) {
-  TempDir d;
+  TempDir d("coop-ctl");
   ControlSocket s;
   std::string why;
   CHECK(s.open(d.path + "/control.sock", why));
@@ -103,7 +97,7 @@ TEST(ControlSocket, ALineTooLongIsRefusedAndTheClientDropped) {
 }
 
 TEST(ControlSocket, ADirectoryOthersCanWriteOrSomethingElseAtThePathIsRefused) {
-  TempDir d;
+  TempDir d("coop-ctl");
   ControlSocket s;
   std::string why;
   CHECK(::chmod(d.path.c_str(), 0777) == 0);

@@ -11,24 +11,17 @@
 
 #include "coop/platform/posix/file_io.hpp"
 
+#include "temp_dir.hpp"
+
 using coop::posix::FileResult;
 using coop::posix::read_file;
 using coop::posix::write_file_atomically;
 
 namespace {
 
+using coop::test::TempDir;
+
 /// A fresh directory under TMPDIR for one test, removed with what is in it.
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string t = std::string(base ? base : "/tmp") + "/coop-file-io-XXXXXX";
-    CHECK(::mkdtemp(&t[0]) != nullptr);
-    path = t;
-  }
-  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
-  std::string file(const char* name) const { return path + "/" + name; }
-};
 
 std::string read_text(const std::string& path) {
   char buf[256];
@@ -45,7 +38,7 @@ bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0;
 TEST_GROUP(FileIo){};
 
 TEST(FileIo, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {
-  TempDir d;
+  TempDir d("coop-file-io");
   const std::string f = d.file("skill.bin");
   CHECK(write_file_atomically(f.c_str(), "first", 5).ok());
   STRCMP_EQUAL("first", read_text(f).c_str());
@@ -60,7 +53,7 @@ TEST(FileIo, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {
 }
 
 TEST(FileIo, AFailedWriteLeavesThePreviousFileIntact) {
-  TempDir d;
+  TempDir d("coop-file-io");
   const std::string f = d.file("skill.bin");
   CHECK(write_file_atomically(f.c_str(), "kept", 4).ok());
   // the temporary's name is taken by a directory: the write cannot even start
@@ -86,7 +79,7 @@ TEST(FileIo, AFailedWriteLeavesThePreviousFileIntact) {
 }
 
 TEST(FileIo, ReadRefusesWhatDoesNotFitAndWhatIsNotAFile) {
-  TempDir d;
+  TempDir d("coop-file-io");
   const std::string f = d.file("big");
   CHECK(write_file_atomically(f.c_str(), "0123456789", 10).ok());
   char buf[4] = {'a', 'b', 'c', 'd'};

@@ -11,6 +11,7 @@
 
 #include "coop/dmp/cartesian_dmp.hpp"
 #include "coop/hal/posix/skill_file.hpp"
+#include "temp_dir.hpp"
 #include "test_helpers.hpp"
 
 using namespace coop;
@@ -19,6 +20,8 @@ using coop::hal::posix::save_skill_file;
 using coop::hal::posix::SkillFileOutcome;
 
 namespace {
+
+using coop::test::TempDir;
 
 std::unique_ptr<Skill> a_skill(std::uint64_t seed, std::uint32_t repetitions) {
   test::Rng rng(seed);
@@ -37,16 +40,6 @@ std::unique_ptr<Skill> a_skill(std::uint64_t seed, std::uint32_t repetitions) {
   return s;
 }
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string t = std::string(base ? base : "/tmp") + "/coop-skill-file-XXXXXX";
-    CHECK(::mkdtemp(&t[0]) != nullptr);
-    path = t;
-  }
-  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
-};
 
 /// Flip one byte of a file in place.
 void corrupt(const std::string& path, long offset) {
@@ -64,7 +57,7 @@ void corrupt(const std::string& path, long offset) {
 TEST_GROUP(SkillFile){};
 
 TEST(SkillFile, SavedThenLoadedIsTheSameSkill) {
-  TempDir d;
+  TempDir d("coop-skill-file");
   const std::string f = d.path + "/skill.coop";
   const auto saved = a_skill(3, 8);
   CHECK(save_skill_file(f.c_str(), *saved).ok());
@@ -77,7 +70,7 @@ TEST(SkillFile, SavedThenLoadedIsTheSameSkill) {
 }
 
 TEST(SkillFile, ACorruptOrMissingFileIsRefusedAndTheSkillIsUnchanged) {
-  TempDir d;
+  TempDir d("coop-skill-file");
   const std::string f = d.path + "/skill.coop";
   CHECK(save_skill_file(f.c_str(), *a_skill(5, 2)).ok());
   corrupt(f, 100);
@@ -101,7 +94,7 @@ TEST(SkillFile, ACorruptOrMissingFileIsRefusedAndTheSkillIsUnchanged) {
 }
 
 TEST(SkillFile, ASkillTheStoreRefusesIsNeverWrittenAndThePreviousFileStays) {
-  TempDir d;
+  TempDir d("coop-skill-file");
   const std::string f = d.path + "/skill.coop";
   CHECK(save_skill_file(f.c_str(), *a_skill(7, 3)).ok());
   auto bad = a_skill(8, 4);
