@@ -124,6 +124,8 @@ void RealTimeLoop::run_loop() noexcept {
     r.lateness_ns = lateness;
     r.state = o.state;
     r.status = o.status;
+    r.last_error = o.last_error;
+    for (std::size_t a = 0; a < 2; ++a) r.arm[a] = cycle_.state().arm[a].status;
     r.repetition = o.repetition;
     r.x = o.x;
     r.nu = o.nu;

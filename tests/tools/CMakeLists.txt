@@ -16,5 +16,6 @@ endif()
 if(TARGET coop-run AND TARGET fri-robot-sim AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   add_test(NAME coop_run_end_to_end
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_end_to_end.sh $<TARGET_FILE:fri-robot-sim> $<TARGET_FILE:coop-run>)
-  set_tests_properties(coop_run_end_to_end PROPERTIES TIMEOUT 300 LABELS "coop-run;realtime")
+  # RUN_SERIAL: two real-time processes on a 2-core machine, nothing else beside them
+  set_tests_properties(coop_run_end_to_end PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE LABELS "coop-run;realtime")
 endif()

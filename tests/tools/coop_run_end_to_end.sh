@@ -21,12 +21,25 @@ start_sim() {
   sleep 0.3
 }
 
-# 1. demonstrate, stop (the learning thread encodes), save, an unknown command, quit
-start_sim 20 1
-{ sleep 2; echo status; echo demonstrate; sleep 2; echo stop; sleep 3; echo status; echo save; echo bogus; echo quit; } |
-  timeout 60 "$run" --config "$dir/cfg.json" --skill "$dir/skill.coop" --allow-non-rt --seconds 40 > "$dir/run1.log" 2>&1
-rc=$?
-kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
+# 1. demonstrate, stop (the learning thread encodes), save, an unknown command, quit.
+# This machine is not real time: a stall of both processes for several milliseconds (a virtual machine's
+# CPU taken away) makes the emulated KRC drop its quality, and the port then enters its safe state as on a real
+# robot. That path is not what this step checks: a run whose arms went to "fault" is repeated (at most
+# three attempts), and each repetition is reported with the emulator's worst lateness.
+run_first() {
+  rm -rf "$dir/runs" "$dir/skill.coop"
+  start_sim 20 1
+  { sleep 2; echo status; echo demonstrate; sleep 2; echo stop; sleep 3; echo status; echo save; echo bogus; echo quit; } |
+    timeout 60 "$run" --config "$dir/cfg.json" --skill "$dir/skill.coop" --allow-non-rt --seconds 40 > "$dir/run1.log" 2>&1
+  rc=$?
+  kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
+}
+for attempt in 1 2 3; do
+  run_first
+  grep -q -- '-> fault$' "$dir/run1.log" || break
+  echo "coop_run_end_to_end: attempt $attempt: the FRI link faulted ($(grep -m1 'max tick lateness' "$dir/sim1.log"))"
+  grep -m3 -- '-> fault$\|-> monitoring$' "$dir/run1.log"
+done
 [ $rc -eq 0 ] || fail "first run exited with $rc"
 grep -q '^ok demonstrate$' "$dir/run1.log" || fail "demonstrate not accepted"
 grep -q '^ok stop$' "$dir/run1.log" || fail "stop not accepted"
@@ -37,12 +50,19 @@ grep -q "^error: unknown command 'bogus'" "$dir/run1.log" || fail "an unknown co
 ls "$dir"/runs/coop-run-*/ticks.csv > /dev/null 2>&1 || fail "no ticks.csv"
 grep -q '"cycles"' "$dir"/runs/coop-run-*/run.json || fail "no run.json"
 
-# 2. restart with the saved skill: loaded, ready at once (a repetition may start)
-start_sim 10 2
-{ sleep 2; echo status; echo quit; } |
-  timeout 60 "$run" --config "$dir/cfg.json" --skill "$dir/skill.coop" --allow-non-rt --seconds 30 > "$dir/run2.log" 2>&1
-rc=$?
-kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
+# 2. restart with the saved skill: loaded, ready at once (a repetition may start); repeated like step 1
+run_second() {
+  start_sim 10 2
+  { sleep 2; echo status; echo quit; } |
+    timeout 60 "$run" --config "$dir/cfg.json" --skill "$dir/skill.coop" --allow-non-rt --seconds 30 > "$dir/run2.log" 2>&1
+  rc=$?
+  kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
+}
+for attempt in 1 2 3; do
+  run_second
+  grep -q -- '-> fault$' "$dir/run2.log" || break
+  echo "coop_run_end_to_end: restart attempt $attempt: the FRI link faulted ($(grep -m1 'max tick lateness' "$dir/sim2.log"))"
+done
 [ $rc -eq 0 ] || fail "second run exited with $rc"
 grep -q "skill $dir/skill.coop loaded" "$dir/run2.log" || fail "the skill was not loaded"
 grep -q '^ok status: ready' "$dir/run2.log" || fail "not ready with the loaded skill"

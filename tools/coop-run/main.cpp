@@ -73,8 +73,6 @@ class StdinLines {
         std::lock_guard<std::mutex> lock(mutex_);
         lines_.push_back(line);
       }
-      std::lock_guard<std::mutex> lock(mutex_);
-      closed_ = true;
     });
     thread_.detach();  // ends with the process (a blocking read cannot be interrupted portably)
   }
@@ -90,7 +88,6 @@ class StdinLines {
   std::thread thread_;
   std::mutex mutex_;
   std::deque<std::string> lines_;
-  bool closed_ = false;
 };
 
 struct Program {
@@ -126,13 +123,35 @@ struct Program {
     return "ok save " + skill_path + " (" + std::to_string(saved_repetition) + " repetitions learned)";
   }
 
+  bool quiet = false;
+
   std::string status_line() const {
     if (!has_last) return "ok status: no cycle yet";
-    char b[256];
-    std::snprintf(b, sizeof b, "ok status: %s, repetition %u, x %.3f, nu %.2f, k_n/k_b/k_t %.0f/%.0f/%.0f N/m, cycle %llu",
+    char b[384];
+    std::snprintf(b, sizeof b,
+                  "ok status: %s, repetition %u, x %.3f, nu %.2f, k_n/k_b/k_t %.0f/%.0f/%.0f N/m, arms %s/%s, cycle %llu",
                   to_string(last.state), last.repetition, last.x, last.nu, last.k_path[0], last.k_path[1],
-                  last.k_path[2], static_cast<unsigned long long>(last.cycle));
-    return b;
+                  last.k_path[2], hal::to_string(last.arm[0]), hal::to_string(last.arm[1]),
+                  static_cast<unsigned long long>(last.cycle));
+    std::string line = b;
+    if (last.state == ControllerState::kFaulted) line += std::string(", fault: ") + to_string(last.last_error);
+    return line;
+  }
+
+  /// A change of the controller's state or of an arm's link, printed as it happens, with the reason.
+  void report_change(const TickRecord& r) const {
+    if (quiet || !has_last) return;
+    if (r.state != last.state) {
+      std::printf("event: cycle %llu: %s -> %s", static_cast<unsigned long long>(r.cycle), to_string(last.state),
+                  to_string(r.state));
+      if (r.last_error != last.last_error || r.state == ControllerState::kFaulted)
+        std::printf(" (%s)", to_string(r.last_error));
+      std::printf("\n");
+    }
+    for (std::size_t a = 0; a < 2; ++a)
+      if (r.arm[a] != last.arm[a])
+        std::printf("event: cycle %llu: arm %zu %s -> %s\n", static_cast<unsigned long long>(r.cycle), a + 1,
+                    hal::to_string(last.arm[a]), hal::to_string(r.arm[a]));
   }
 
   /// One operator line to its answer.
@@ -170,18 +189,39 @@ struct Program {
       if (ticks.is_open()) {
         char b[512];
         std::snprintf(b, sizeof b,
-                      "%llu,%.6f,%s,%u,%.6f,%.4f,%.5f,%.2f,%.2f,%.2f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.1f,%.1f\n",
+                      "%llu,%.6f,%s,%u,%.6f,%.4f,%.5f,%.2f,%.2f,%.2f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.1f,%.1f,%s,%s,%s\n",
                       static_cast<unsigned long long>(r.cycle), double(r.t_ns) * 1e-9, to_string(r.state),
                       r.repetition, r.x, r.nu, r.v_a, r.k_path[0], r.k_path[1], r.k_path[2], r.p_desired[0],
                       r.p_desired[1], r.p_desired[2], r.p_measured[0], r.p_measured[1], r.p_measured[2],
-                      double(r.work_ns) * 1e-3, double(r.lateness_ns) * 1e-3);
+                      double(r.work_ns) * 1e-3, double(r.lateness_ns) * 1e-3, hal::to_string(r.arm[0]),
+                      hal::to_string(r.arm[1]), to_string(r.last_error));
         ticks << b;
       }
+      report_change(r);
       last = r;
       has_last = true;
     }
   }
 };
+
+/// The FRI port's counters (docs/fri.md) as the "fri" object of run.json.
+void write_fri_counters(std::ostream& out, const hal::fri::FriRobotPort& port) {
+  const hal::fri::FriPortCounters& p = port.port_counters();
+  out << "  \"fri\": {\"cycles\": " << p.cycles << ", \"missed_writes\": " << p.missed_writes
+      << ", \"rejected_writes\": " << p.rejected_writes << ", \"saturated_writes\": " << p.saturated_writes
+      << ", \"safe_entries\": " << p.safe_entries << ",\n    \"arms\": [";
+  for (std::size_t a = 0; a < 2; ++a) {
+    const hal::fri::FriArmCounters& c = port.counters(a);
+    out << (a ? ",\n             " : "") << "{\"received\": " << c.received << ", \"accepted\": " << c.accepted
+        << ", \"invalid\": " << c.invalid << ", \"implausible\": " << c.implausible << ", \"lost\": " << c.lost
+        << ", \"duplicate\": " << c.duplicate << ", \"reordered\": " << c.reordered << ", \"late\": " << c.late
+        << ", \"resyncs\": " << c.resyncs << ", \"timeouts\": " << c.timeouts << ", \"low_quality\": "
+        << c.low_quality << ", \"not_commanding\": " << c.not_commanding << ", \"krc_missed\": " << c.krc_missed
+        << ", \"bad_cycles\": " << c.bad_cycles << ", \"max_consecutive_bad\": " << c.max_consecutive_bad
+        << ", \"commands_sent\": " << c.commands_sent << ", \"send_errors\": " << c.send_errors << "}";
+  }
+  out << "]}\n";
+}
 
 }  // namespace
 
@@ -201,7 +241,7 @@ int main(int argc, char** argv) {
       else if (o == "--control-socket") good = args.text_value(text) && (socket_path = text, true);
       else if (o == "--allow-non-rt") allow_non_rt = true;
       else if (o == "--seconds") good = args.real_value(seconds, 0, 1e7);
-      else if (o == "--quiet") quiet = true;
+      else if (o == "--quiet") quiet = prog.quiet = true;
       else if (o == "--help" || o == "-h") {
         std::printf("usage: coop-run --config FILE [--skill FILE] [--control-socket PATH] [--allow-non-rt] "
                     "[--seconds S] [--quiet]\n%s\n", kHelp);
@@ -296,7 +336,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   prog.ticks.open(run_dir / "ticks.csv");
-  prog.ticks << "cycle,t_s,state,repetition,x,nu,v_a,k_n,k_b,k_t,pd_x,pd_y,pd_z,pm_x,pm_y,pm_z,work_us,lateness_us\n";
+  prog.ticks << "cycle,t_s,state,repetition,x,nu,v_a,k_n,k_b,k_t,pd_x,pd_y,pd_z,pm_x,pm_y,pm_z,work_us,lateness_us,arm1,arm2,last_error\n";
 
   coop::posix::ControlSocket control;
   if (!socket_path.empty() && !control.open(socket_path, error)) {
@@ -363,7 +403,9 @@ int main(int argc, char** argv) {
   run_json << "{\n  \"transport\": \"fri\",\n  \"cycles\": " << s.cycles << ",\n  \"overruns\": " << s.overruns
            << ",\n  \"worst_work_us\": " << double(s.worst_work_ns) * 1e-3 << ",\n  \"dropped_records\": "
            << s.dropped_records << ",\n  \"foreign_datagrams\": [" << transport->foreign_datagrams(0) << ", "
-           << transport->foreign_datagrams(1) << "],\n  \"real_time\": \"" << rt_text << "\"\n}\n";
+           << transport->foreign_datagrams(1) << "],\n  \"real_time\": \"" << rt_text << "\",\n";
+  write_fri_counters(run_json, *port);  // read after the loop's thread has ended
+  run_json << "}\n";
   run_json.close();
   if (!quiet) {
     std::printf("coop-run: %llu cycles, %llu overruns, worst cycle %.0f us; logs in %s\n",

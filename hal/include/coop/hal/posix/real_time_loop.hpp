@@ -60,6 +60,8 @@ struct TickRecord {
   std::int64_t lateness_ns = 0;   ///< wake-up after the deadline (paced loops)
   ControllerState state = ControllerState::kIdle;
   Status status = Status::kOk;    ///< the tick's
+  Status last_error = Status::kOk;  ///< the controller's last failure that changed its state (why it faulted)
+  ArmStatus arm[2] = {ArmStatus::kOffline, ArmStatus::kOffline};  ///< each arm's link as the port read it
   std::uint32_t repetition = 0;
   double x = 1, nu = 1, v_a = 0;
   double k_path[3] = {0, 0, 0};
