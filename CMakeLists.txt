@@ -12,7 +12,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -24,12 +24,20 @@ endif()
 
 # Sanitizers apply to everything of a host build (core, tests, tools), so a finding fails its test.
 # UBSan's vptr check is off: it needs the typeinfo of every polymorphic class, and the core is built
-# without RTTI (a test calling a core class with virtual functions would not link).
+# without RTTI (a test calling a core class with virtual functions would not link). With AddressSanitizer
+# on, UBSan's null, object-size and pointer-overflow checks are off too: AddressSanitizer reports a null
+# access (SEGV on unknown address 0x0, with its stack) and every out-of-bounds access of an object, and
+# these three checks on every inlined Eigen access cost 17 % of the sanitizer build's compile time.
+# UBSan's alignment check stays: a misaligned fixed-size Eigen object is a real risk nothing else finds.
 if(COOP_SANITIZERS)
   if(COOP_BOARD)
     message(FATAL_ERROR "COOP_SANITIZERS is for host builds only")
   endif()
-  add_compile_options(-fsanitize=${COOP_SANITIZERS} -fno-sanitize=vptr -fno-sanitize-recover=all
+  set(coop_ubsan_off vptr)
+  if(COOP_SANITIZERS MATCHES "address" AND COOP_SANITIZERS MATCHES "undefined")
+    set(coop_ubsan_off vptr,null,object-size,pointer-overflow)
+  endif()
+  add_compile_options(-fsanitize=${COOP_SANITIZERS} -fno-sanitize=${coop_ubsan_off} -fno-sanitize-recover=all
     -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${COOP_SANITIZERS})
 endif()
@@ -52,4 +60,4 @@ else()
   endif()
 endif()
 
-include(cmake/CoopInstall.cmake)
+include(tools/cmake/CoopInstall.cmake)

@@ -46,6 +46,6 @@ function(coop_add_board_image name)
     -Wl,--no-warn-rwx-segments)
   add_custom_command(TARGET ${name} POST_BUILD
     COMMAND ${CMAKE_COMMAND} -DSIZE_TOOL=${CMAKE_SIZE} -DIMAGE=$<TARGET_FILE:${name}>
-            -P ${PROJECT_SOURCE_DIR}/cmake/CoopImageSize.cmake
+            -P ${PROJECT_SOURCE_DIR}/tools/cmake/CoopImageSize.cmake
     VERBATIM)
 endfunction()

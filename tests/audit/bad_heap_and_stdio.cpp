@@ -1,6 +1,6 @@
 // DELIBERATELY BAD: breaks the core rules with heap allocation (new[], delete[], malloc, free, and an
 // allocating std::vector) and printing (printf). It is compiled with exactly the core's compile rules
-// (cmake/CoopCoreRules.cmake: -fno-exceptions -fno-rtti, warnings as errors) into its own static
+// (tools/cmake/CoopCoreRules.cmake: -fno-exceptions -fno-rtti, warnings as errors) into its own static
 // library, coop_audit_bad, which nothing links. The test coop_audit_catches_violation runs the audit
 // on that library and passes only if the audit FAILS and names these symbols: proof that the audit
 // catches a violation. Never copy anything from here into core/.

@@ -78,7 +78,7 @@ if(NOT COOP_BOARD)
 endif()
 
 # The CMake package: coopConfig.cmake (components) and its version (0.x: any 0.y >= the requested one).
-configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/coopConfig.cmake.in
+configure_package_config_file(${PROJECT_SOURCE_DIR}/tools/cmake/coopConfig.cmake.in
   ${PROJECT_BINARY_DIR}/coopConfig.cmake INSTALL_DESTINATION ${COOP_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/coopConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
@@ -101,7 +101,7 @@ foreach(dir LIBDIR INCLUDEDIR)
     set(COOP_PC_${dir} "\${prefix}/${CMAKE_INSTALL_${dir}}")
   endif()
 endforeach()
-configure_file(${PROJECT_SOURCE_DIR}/cmake/coop.pc.in ${PROJECT_BINARY_DIR}/coop.pc @ONLY)
+configure_file(${PROJECT_SOURCE_DIR}/tools/cmake/coop.pc.in ${PROJECT_BINARY_DIR}/coop.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/coop.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
