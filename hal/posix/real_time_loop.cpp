@@ -71,7 +71,17 @@ LoopStats RealTimeLoop::stats() const noexcept {
   return s;
 }
 
+void RealTimeLoop::advance_clear(std::uint64_t cycle) noexcept {
+  if (!clear_pending_ || reenable_after_write_) return;
+  const Status s = controller_.clear_fault();
+  if (s == Status::kNotReady && cycle < clear_deadline_) return;  // the port's arms still read as stopped
+  clear_answer_.status = s;
+  clear_pending_ = false;
+  if (!answers_.try_push(clear_answer_)) dropped_answers_.fetch_add(1, std::memory_order_relaxed);
+}
+
 void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
+  advance_clear(cycle);
   LoopCommand c;
   while (commands_.try_pop(c)) {
     LoopAnswer a;
@@ -84,7 +94,24 @@ void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
       case LoopCommand::kStartRepetition: a.status = controller_.start_repetition(); break;
       case LoopCommand::kStartReturn: a.status = controller_.start_return(); break;
       case LoopCommand::kAbort: a.status = controller_.abort(); break;
-      case LoopCommand::kClearFault: a.status = controller_.clear_fault(); break;
+      case LoopCommand::kClearFault: {
+        if (clear_pending_) {
+          a.status = Status::kBusy;
+          break;
+        }
+        if (controller_.state() != ControllerState::kFaulted) {
+          a.status = Status::kWrongState;
+          break;
+        }
+        bool stopped = false;
+        for (const ArmMeasurement& arm : cycle_.state().arm) stopped = stopped || arm.status == ArmStatus::kFault;
+        reenable_after_write_ = stopped;
+        clear_pending_ = true;
+        clear_deadline_ = cycle + kClearCycles;
+        clear_answer_ = a;
+        advance_clear(cycle);  // nothing to re-enable: the controller may clear at once
+        continue;              // answered by advance_clear
+      }
       case LoopCommand::kSnapshotSkill:
         a.status = controller_.has_skill() ? Status::kOk : Status::kNotReady;
         if (ok(a.status)) *snapshot_ = controller_.skill();  // a copy into storage made before the loop ran
@@ -114,6 +141,10 @@ void RealTimeLoop::run_loop() noexcept {
     apply_commands(cycle);
     (void)cycle_.control(controller_);
     (void)cycle_.write(port_);
+    if (reenable_after_write_) {  // between this write and the next read, as RobotPort::reenable() asks
+      (void)port_.reenable();     // refused (not in its fault state): the controller's clear then decides
+      reenable_after_write_ = false;
+    }
     const std::int64_t work = coop::posix::monotonic_ns() - t0;
 
     const ControllerOutput& o = cycle_.output();

@@ -79,15 +79,60 @@ LoopConfig quiet_config() {
   return c;
 }
 
-/// The answer to the next command, waiting up to a second.
-LoopAnswer next_answer(RealTimeLoop& loop) {
+/// The answer to the next command, waiting up to `ms` milliseconds.
+LoopAnswer next_answer(RealTimeLoop& loop, int ms = 1000) {
   LoopAnswer a;
-  for (int i = 0; i < 1000; ++i) {
+  for (int i = 0; i < ms; ++i) {
     if (loop.answer(a)) return a;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  FAIL("no answer within 1 s");
+  FAIL("no answer in time");
   return a;
+}
+
+/// The simulation port with an arm stop on demand: while `stopped`, both arms read as ArmStatus::kFault;
+/// reenable() ends it unless `stays_stopped` (a robot that does not come back).
+class StoppablePort final : public RobotPort {
+ public:
+  explicit StoppablePort(sim::SimRobotPort& inner) noexcept : inner_(inner) {}
+  std::atomic<bool> stopped{false}, stays_stopped{false};
+  std::atomic<int> reenables{0}, reenables_in_open_cycle{0};
+
+  Status read(RobotState& state) noexcept override {
+    cycle_open_ = true;
+    const Status s = inner_.read(state);
+    if (stopped.load())
+      for (ArmMeasurement& a : state.arm) a.status = ArmStatus::kFault;
+    return s;
+  }
+  Status write(const RobotCommand& command) noexcept override {
+    cycle_open_ = false;
+    return inner_.write(command);
+  }
+  Status reenable() noexcept override {
+    if (cycle_open_) reenables_in_open_cycle.fetch_add(1);
+    reenables.fetch_add(1);
+    if (!stays_stopped.load()) stopped.store(false);
+    return Status::kOk;
+  }
+
+ private:
+  sim::SimRobotPort& inner_;
+  bool cycle_open_ = false;
+};
+
+/// Wait (up to 2 s) until a record shows `state`; its last error in `last_error`.
+bool wait_for_state(RealTimeLoop& loop, ControllerState state, Status* last_error = nullptr) {
+  TickRecord r;
+  for (int i = 0; i < 2000; ++i) {
+    while (loop.record(r))
+      if (r.state == state) {
+        if (last_error != nullptr) *last_error = r.last_error;
+        return true;
+      }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
 }
 
 }  // namespace
@@ -184,4 +229,43 @@ TEST(RealTimeLoop, ARealTimeSetupTheSystemRefusesStopsTheStartWithItsReason) {
   for (int i = 0; i < 5000 && loop.stats().cycles < 5; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   loop.stop();
   CHECK(loop.stats().cycles >= 5);
+}
+
+TEST(RealTimeLoop, ClearReenablesAStoppedPortBetweenCyclesThenClearsTheControllersFault) {
+  World w;
+  StoppablePort port(*w.port);
+  RealTimeLoop loop(port, *w.controller);
+  std::string why;
+  g_counted_allocations.store(0);
+  CHECK(loop.start(quiet_config(), why));
+  CHECK(wait_for_state(loop, ControllerState::kIdle));
+  port.stopped.store(true);  // the arms stop (brakes, a lost link): the controller faults and says why
+  Status last_error = Status::kOk;
+  CHECK(wait_for_state(loop, ControllerState::kFaulted, &last_error));
+  CHECK(last_error == Status::kArmStopped);
+
+  // an arm that stays stopped: the port is re-enabled once, the fault stays, the answer says so after 1 s
+  port.stays_stopped.store(true);
+  CHECK(loop.post(LoopCommand::kClearFault));
+  LoopAnswer a = next_answer(loop, 3000);
+  CHECK(a.command == LoopCommand::kClearFault);
+  CHECK(a.status == Status::kNotReady);
+  CHECK(a.state_before == ControllerState::kFaulted);
+  CHECK_EQUAL(1, port.reenables.load());
+  CHECK(w.controller->state() == ControllerState::kFaulted);
+
+  // the arms come back with the re-enable: the controller leaves Faulted (Idle: no skill yet)
+  port.stays_stopped.store(false);
+  CHECK(loop.post(LoopCommand::kClearFault));
+  a = next_answer(loop);
+  CHECK(ok(a.status));
+  CHECK_EQUAL(2, port.reenables.load());
+  CHECK_EQUAL(0, port.reenables_in_open_cycle.load());  // always between a write and the next read
+  CHECK(wait_for_state(loop, ControllerState::kIdle));
+  CHECK(loop.post(LoopCommand::kClearFault));  // nothing to clear any more
+  a = next_answer(loop);
+  CHECK(a.status == Status::kWrongState);
+  CHECK_EQUAL(2, port.reenables.load());
+  loop.stop();
+  if (kAllocationsCounted) CHECK_EQUAL(0, g_counted_allocations.load());
 }

@@ -38,6 +38,13 @@ class ScriptedPort final : public RobotPort {
     ++writes;
     return write_result;
   }
+  Status reenable() noexcept override {
+    for (ArmStatus& a : status)
+      if (a == ArmStatus::kFault) a = ArmStatus::kMonitoring;
+    ++reenables;
+    return Status::kOk;
+  }
+  int reenables = 0;
 
  private:
   std::uint64_t cycle_ = 0;

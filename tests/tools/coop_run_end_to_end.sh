@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # coop-run against fri-robot-sim, as separate processes over loopback UDP in real time: the operator's commands
 # typed into coop-run's terminal (standard input), a demonstration encoded, the skill saved, a restart that
-# loads it, a corrupt skill file and a configuration with an unknown key refused.
+# loads it, a corrupt skill file and a configuration with an unknown key refused, the emulator killed (the
+# safe state within the port's limit, the skill file untouched), a lost link cleared by the operator.
 #   coop_run_end_to_end.sh FRI_ROBOT_SIM COOP_RUN
 set -uo pipefail
 sim="$1"; run="$2"
@@ -15,8 +16,8 @@ cat > "$dir/cfg.json" <<JSON
  "controller": {"stiffness_mode": "force"},
  "log_dir": "$dir/runs"}
 JSON
-start_sim() {
-  "$sim" --remote 127.0.0.1 --port1 $p1 --port2 $p2 --seconds "$1" --auto-start --plant model > "$dir/sim$2.log" 2>&1 &
+start_sim() {  # seconds, log number, extra options
+  "$sim" --remote 127.0.0.1 --port1 $p1 --port2 $p2 --seconds "$1" --auto-start --plant model "${@:3}" > "$dir/sim$2.log" 2>&1 &
   sim_pid=$!
   sleep 0.3
 }
@@ -83,4 +84,41 @@ sed 's/"log_dir"/"log_dri"/' "$dir/cfg.json" > "$dir/bad.json"
 rc=$?
 [ $rc -eq 2 ] || fail "an unknown key gave exit code $rc, not 2"
 grep -q "'log_dri' is not a key here" "$dir/run4.log" || fail "the unknown key was not named"
+# 5. the emulator killed: the port reaches its safe state within its limit of bad cycles (20) and says so,
+# the controller faults with the reason, the program stops under control, the skill file is untouched
+before=$(md5sum < "$dir/skill.coop")
+start_sim 20 5
+{ sleep 2; kill -9 $sim_pid; sleep 1; echo status; echo quit; } |
+  timeout 60 "$run" --config "$dir/cfg.json" --skill "$dir/skill.coop" --allow-non-rt --seconds 30 > "$dir/run5.log" 2>&1
+rc=$?
+wait $sim_pid 2>/dev/null
+[ $rc -eq 0 ] || fail "the run whose emulator was killed exited with $rc"
+grep -q -- '-> faulted (an arm stopped)$' "$dir/run5.log" || fail "the killed emulator did not fault the controller with its reason"
+grep -q '^ok status: faulted.*fault: an arm stopped' "$dir/run5.log" || fail "the status line does not say why it faulted"
+[ "$before" = "$(md5sum < "$dir/skill.coop")" ] || fail "the skill file changed when the emulator was killed"
+ticks=$(ls -t "$dir"/runs/coop-run-*/ticks.csv | head -n 1)
+gap=$(awk -F, 'NR > 1 && $19 == "commanding" && $20 == "commanding" { last = $1 }
+               NR > 1 && ($19 == "fault" || $20 == "fault") { print $1 - last; exit }' "$ticks")
+[ -n "$gap" ] && [ "$gap" -le 21 ] || fail "the safe state came $gap cycles after the last commanding cycle (limit 20)"
+echo "coop_run_end_to_end: emulator killed: safe state $gap cycles after the last commanding cycle"
+
+# 6. a lost link (the emulator drops 300 measurements from cycle 3000), the operator's clear: the port's
+# start-up runs again and the controller leaves Faulted with its skill; repeated when a second fault came
+# from this machine's stalls
+run_sixth() {
+  start_sim 12 6 --burst 3000:300
+  { sleep 5; echo status; echo clear; sleep 2; echo status; echo quit; } |
+    timeout 60 "$run" --config "$dir/cfg.json" --skill "$dir/skill.coop" --allow-non-rt --seconds 30 > "$dir/run6.log" 2>&1
+  rc=$?
+  kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
+}
+for attempt in 1 2 3; do
+  run_sixth
+  [ "$(grep -c -- '-> faulted' "$dir/run6.log")" -le 1 ] && break
+  echo "coop_run_end_to_end: lost-link attempt $attempt: a second fault ($(grep -m1 'max tick lateness' "$dir/sim6.log"))"
+done
+[ $rc -eq 0 ] || fail "the lost-link run exited with $rc"
+grep -q '^ok status: faulted.*fault: an arm stopped' "$dir/run6.log" || fail "the lost link did not fault the controller"
+grep -q '^ok clear$' "$dir/run6.log" || fail "clear was not accepted after the link came back"
+grep -q '^ok status: ready' "$dir/run6.log" || fail "not ready with its skill after clear"
 echo "coop_run_end_to_end: PASS"

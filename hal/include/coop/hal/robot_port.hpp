@@ -87,6 +87,11 @@ class RobotPort {
   [[nodiscard]] virtual Status read(RobotState& state) noexcept = 0;
   /// Close the current cycle with `command` (see the contract above).
   [[nodiscard]] virtual Status write(const RobotCommand& command) noexcept = 0;
+  /// Leave ArmStatus::kFault: the transport's start-up runs again (FRI: monitor, quality, command; CiA 402:
+  /// fault reset, then enable in order; the simulation: zero torque held). Call between a write() and the
+  /// next read(). kOk when the start-up began again; kWrongState in an open cycle or when the transport is
+  /// not in a state it restarts from (FRI: not in its safe state).
+  [[nodiscard]] virtual Status reenable() noexcept = 0;
 
  protected:
   RobotPort() = default;

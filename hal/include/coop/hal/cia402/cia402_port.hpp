@@ -96,7 +96,7 @@ class Cia402RobotPort final : public RobotPort {
   /// Start bring-up: link start, then reset faults and enable the drives in order. Call once before the
   /// first read(), and again (as reenable()) after a safe state, between a write() and the next read().
   [[nodiscard]] Status start() noexcept;
-  [[nodiscard]] Status reenable() noexcept { return start(); }
+  [[nodiscard]] Status reenable() noexcept override { return start(); }
 
   [[nodiscard]] Status read(RobotState& state) noexcept override;
   [[nodiscard]] Status write(const RobotCommand& command) noexcept override;

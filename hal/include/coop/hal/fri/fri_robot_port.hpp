@@ -106,7 +106,7 @@ class FriRobotPort final : public RobotPort {
   [[nodiscard]] Status write(const RobotCommand& command) noexcept override;
 
   /// Leave kSafe: the start-up runs again (monitor, quality, command). kWrongState unless in kSafe.
-  [[nodiscard]] Status reenable() noexcept;
+  [[nodiscard]] Status reenable() noexcept override;
   /// Enter kSafe now (e.g. the application's own watchdog).
   void enter_safe_state() noexcept;
 

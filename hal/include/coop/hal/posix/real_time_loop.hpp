@@ -12,6 +12,10 @@
 //   TickRecord r; while (loop.record(r)) ...           // the writer thread's log (dropped when it lags)
 //   loop.stop();                                       // joins both threads
 //
+// kClearFault re-enables the port when an arm reads as stopped (RobotPort::reenable(), after that cycle's
+// write: the transport's start-up runs again), then clears the controller's fault as soon as no arm reads as
+// stopped; its answer comes then (kOk), or after kClearCycles (kNotReady: the arms stayed stopped).
+//
 // Overruns: a cycle whose work (from the measurement read to the end of write) takes longer than the period,
 // or whose wake-up is a whole period late, counts as one.
 #pragma once
@@ -97,6 +101,8 @@ class RealTimeLoop {
  public:
   static constexpr std::size_t kRecordRing = 4096;  ///< 4 s of records at 1 kHz
   static constexpr std::size_t kCommandRing = 64;
+  /// kClearFault: cycles the controller may wait for the re-enabled port's arms to read as not stopped.
+  static constexpr std::uint64_t kClearCycles = 1000;
 
   RealTimeLoop(RobotPort& port, Controller& controller) noexcept : port_(port), controller_(controller) {}
   ~RealTimeLoop() { stop(); }
@@ -121,7 +127,6 @@ class RealTimeLoop {
   [[nodiscard]] LoopStats stats() const noexcept;
   /// What the real-time setup of the loop's thread got (valid once start() returned).
   [[nodiscard]] const coop::posix::RealTimeSetup& setup() const noexcept { return setup_; }
-  [[nodiscard]] const ControlCycle& cycle() const noexcept { return cycle_; }
   /// The skill the last kSnapshotSkill copied; read it after its answer arrived (the answer ring orders it).
   [[nodiscard]] const Skill& skill_snapshot() const noexcept { return *snapshot_; }
 
@@ -129,6 +134,7 @@ class RealTimeLoop {
   void run_loop() noexcept;
   void run_learning() noexcept;
   void apply_commands(std::uint64_t cycle) noexcept;
+  void advance_clear(std::uint64_t cycle) noexcept;
 
   RobotPort& port_;
   Controller& controller_;
@@ -142,6 +148,12 @@ class RealTimeLoop {
   SpscRing<LoopCommand, kCommandRing> commands_;
   SpscRing<LoopAnswer, kCommandRing> answers_;
   SpscRing<TickRecord, kRecordRing> records_;
+  // kClearFault in two steps: the port re-enabled after the cycle's write, then the controller's fault cleared
+  // once no arm reads as stopped (answered then, or after kClearCycles)
+  bool reenable_after_write_ = false;
+  bool clear_pending_ = false;
+  std::uint64_t clear_deadline_ = 0;
+  LoopAnswer clear_answer_{};
   std::atomic<std::uint64_t> cycles_{0}, overruns_{0}, dropped_answers_{0};
   std::atomic<std::int64_t> worst_work_ns_{0}, worst_lateness_ns_{0};
 };

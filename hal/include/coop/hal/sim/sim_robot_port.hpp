@@ -29,7 +29,7 @@ class SimRobotPort final : public RobotPort {
   [[nodiscard]] Status write(const RobotCommand& command) noexcept override;
 
   /// Leave the fault state (explicit re-enable): the held command becomes zero torque.
-  [[nodiscard]] Status reenable() noexcept;
+  [[nodiscard]] Status reenable() noexcept override;
   /// Start over after plant.reset(): cycle 0, counters cleared.
   void restart() noexcept;
 
