@@ -14,6 +14,7 @@ const char* to_string(LoopCommand command) noexcept {
     case LoopCommand::kAbort: return "abort";
     case LoopCommand::kClearFault: return "clear fault";
     case LoopCommand::kSnapshotSkill: return "snapshot skill";
+    case LoopCommand::kStopRobot: return "stop robot";
   }
   return "unknown command";
 }
@@ -112,6 +113,16 @@ void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
         advance_clear(cycle);  // nothing to re-enable: the controller may clear at once
         continue;              // answered by advance_clear
       }
+      case LoopCommand::kStopRobot:
+        if (stop_pending_) {
+          a.status = Status::kBusy;
+          break;
+        }
+        (void)controller_.abort();  // kWrongState when not in a motion: it holds already
+        stop_pending_ = true;
+        stop_deadline_ = cycle + kStopCycles;
+        stop_answer_ = a;
+        continue;  // answered after a write, when the robot confirmed
       case LoopCommand::kSnapshotSkill:
         a.status = controller_.has_skill() ? Status::kOk : Status::kNotReady;
         if (ok(a.status)) *snapshot_ = controller_.skill();  // a copy into storage made before the loop ran
@@ -144,6 +155,14 @@ void RealTimeLoop::run_loop() noexcept {
     if (reenable_after_write_) {  // between this write and the next read, as RobotPort::reenable() asks
       (void)port_.reenable();     // refused (not in its fault state): the controller's clear then decides
       reenable_after_write_ = false;
+    }
+    if (stop_pending_) {  // between this write and the next read
+      const Status stopped = port_.request_stop();
+      if (ok(stopped) || cycle >= stop_deadline_) {
+        stop_answer_.status = stopped;
+        stop_pending_ = false;
+        if (!answers_.try_push(stop_answer_)) dropped_answers_.fetch_add(1, std::memory_order_relaxed);
+      }
     }
     const std::int64_t work = coop::posix::monotonic_ns() - t0;
 

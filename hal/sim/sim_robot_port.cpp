@@ -26,6 +26,12 @@ Status SimRobotPort::reenable() noexcept {
   return Status::kOk;
 }
 
+Status SimRobotPort::request_stop() noexcept {
+  held_.setZero();
+  fault_ = true;
+  return Status::kOk;
+}
+
 Status SimRobotPort::read(RobotState& state) noexcept {
   if (config_.pacer != nullptr) config_.pacer->wait_next_cycle();
   Status result = Status::kOk;

@@ -334,3 +334,55 @@ TEST(FriPort, CorruptedAndTruncatedDatagramsAreRejectedAndCounted) {
   const Vec14 q0 = coop::test::home_q(rig.scene.model);
   CHECK((rig.plant.state().q - q0).cwiseAbs().maxCoeff() < 0.02);
 }
+
+// The program's controlled stop: the start request cleared in the KRL data, the law's torque kept while a
+// KRC is still in COMMAND (the plate does not drop), then both KRCs in MONITOR holding the arms, and no new
+// friStart until the program re-enables; with the KRL program waiting for the request and with auto-start.
+TEST(FriPort, RequestStopClearsTheStartRequestKeepsTheTorqueUntilFriStopThenTheKrcsHold) {
+  for (const bool auto_start : {false, true}) {
+    fri_sim::KrcEmulatorConfig kc;
+    kc.auto_start = auto_start;
+    LockstepRig rig(kc);
+    Loop loop{rig};
+    CHECK(loop.until_commanding() > 0);
+    for (int i = 0; i < 50; ++i) (void)loop.step();
+    CHECK(rig.port->request_stop() == Status::kBusy);
+    CHECK(rig.port->phase() == FriPortPhase::kStopping);
+    int cycles_to_stop = -1, torque_cycles = 0;
+    for (int i = 0; i < 100 && cycles_to_stop < 0; ++i) {
+      const bool in_command = rig.krc.state(0) == FriState::kCommand;
+      (void)loop.step();
+      for (std::size_t a = 0; a < 2; ++a) {
+        const FriCommand& c = rig.port->last_command(a);
+        CHECK_EQUAL(0, c.krl.bool_data & kKrlBoolStartRequest);
+        if (a == 0 && in_command && rig.port->measurement(0).intf.state == FriState::kCommand) {
+          const double expected = loop.c.tau(1) - double(rig.port->measurement(0).data.gravity[1]);
+          DOUBLES_EQUAL(expected, double(c.cmd.add_jnt_trq[1]), 1e-4 * (1 + std::fabs(expected)));
+          ++torque_cycles;
+        }
+      }
+      if (ok(rig.port->request_stop())) cycles_to_stop = i + 1;
+    }
+    CHECK(cycles_to_stop > 0);
+    CHECK(cycles_to_stop <= 5);  // the KRL program's friStop in the next cycles
+    CHECK(torque_cycles >= 1);   // the law's torque until then
+    CHECK(rig.port->phase() == FriPortPhase::kStopped);
+    for (int i = 0; i < 500; ++i) (void)loop.step();  // stays stopped: no friStart, the KRCs hold
+    for (std::size_t a = 0; a < 2; ++a) {
+      CHECK(rig.krc.state(a) == FriState::kMonitor);
+      CHECK_EQUAL(1u, rig.krc.stats(a).starts);
+      CHECK_EQUAL(1u, rig.krc.stats(a).stops);
+      CHECK(loop.s.arm[a].status == ArmStatus::kMonitoring);
+      CHECK_EQUAL(0.0f, rig.port->last_command(a).cmd.add_jnt_trq[0]);
+    }
+    CHECK(rig.port->phase() == FriPortPhase::kStopped);
+    CHECK_EQUAL(0u, rig.port->port_counters().safe_entries);
+    const Vec14 q0 = coop::test::home_q(rig.scene.model);
+    CHECK((rig.plant.state().q - q0).cwiseAbs().maxCoeff() < 0.02);
+    check_krc_received_only_sane_commands(rig);
+    // re-enabled: the whole start-up again
+    CHECK(ok(rig.port->reenable()));
+    CHECK(loop.until_commanding() > 0);
+    CHECK_EQUAL(2u, rig.krc.stats(0).starts);
+  }
+}

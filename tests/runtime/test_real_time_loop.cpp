@@ -115,6 +115,12 @@ class StoppablePort final : public RobotPort {
     if (!stays_stopped.load()) stopped.store(false);
     return Status::kOk;
   }
+  std::atomic<int> stop_requests{0}, stop_requests_in_open_cycle{0};
+  Status request_stop() noexcept override {
+    if (cycle_open_) stop_requests_in_open_cycle.fetch_add(1);
+    stop_requests.fetch_add(1);
+    return inner_.request_stop();
+  }
 
  private:
   sim::SimRobotPort& inner_;
@@ -268,4 +274,27 @@ TEST(RealTimeLoop, ClearReenablesAStoppedPortBetweenCyclesThenClearsTheControlle
   CHECK_EQUAL(2, port.reenables.load());
   loop.stop();
   if (kAllocationsCounted) CHECK_EQUAL(0, g_counted_allocations.load());
+}
+
+TEST(RealTimeLoop, StopRobotAsksThePortBetweenCyclesAndIsAnsweredWhenTheRobotConfirms) {
+  World w;
+  StoppablePort port(*w.port);
+  RealTimeLoop loop(port, *w.controller);
+  std::string why;
+  CHECK(loop.start(quiet_config(), why));
+  CHECK(wait_for_state(loop, ControllerState::kIdle));
+  CHECK(loop.post(LoopCommand::kStopRobot));
+  const LoopAnswer a = next_answer(loop);
+  CHECK(a.command == LoopCommand::kStopRobot);
+  CHECK(ok(a.status));  // the simulation's brakes: confirmed at once
+  CHECK_EQUAL(1, port.stop_requests.load());
+  CHECK_EQUAL(0, port.stop_requests_in_open_cycle.load());
+  TickRecord r;
+  bool braked = false;  // the arms read as stopped (the simulation's brakes) from the next cycle
+  for (int i = 0; i < 1000 && !braked; ++i) {
+    while (loop.record(r)) braked = braked || (r.arm[0] == ArmStatus::kFault && r.arm[1] == ArmStatus::kFault);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  CHECK(braked);
+  loop.stop();
 }

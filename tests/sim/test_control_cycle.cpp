@@ -45,6 +45,10 @@ class ScriptedPort final : public RobotPort {
     return Status::kOk;
   }
   int reenables = 0;
+  Status request_stop() noexcept override {
+    for (ArmStatus& a : status) a = ArmStatus::kFault;
+    return Status::kOk;
+  }
 
  private:
   std::uint64_t cycle_ = 0;

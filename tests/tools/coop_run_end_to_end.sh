@@ -47,6 +47,7 @@ grep -q '^ok stop$' "$dir/run1.log" || fail "stop not accepted"
 grep -q '^ok status: ready' "$dir/run1.log" || fail "not ready after the encoding"
 grep -q '^ok save ' "$dir/run1.log" || fail "save failed"
 grep -q "^error: unknown command 'bogus'" "$dir/run1.log" || fail "an unknown command was not refused"
+grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run1.log" || fail "quit did not end with friStop"
 [ -s "$dir/skill.coop" ] || fail "no skill file"
 ls "$dir"/runs/coop-run-*/ticks.csv > /dev/null 2>&1 || fail "no ticks.csv"
 grep -q '"cycles"' "$dir"/runs/coop-run-*/run.json || fail "no run.json"
@@ -67,6 +68,7 @@ done
 [ $rc -eq 0 ] || fail "second run exited with $rc"
 grep -q "skill $dir/skill.coop loaded" "$dir/run2.log" || fail "the skill was not loaded"
 grep -q '^ok status: ready' "$dir/run2.log" || fail "not ready with the loaded skill"
+grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run2.log" || fail "quit did not end with friStop"
 
 # 3. a corrupt skill file is refused before anything opens; the file is untouched
 cp "$dir/skill.coop" "$dir/bad.coop"

@@ -100,10 +100,10 @@ struct Program {
   std::ofstream ticks;
   std::uint32_t saved_repetition = 0;
 
-  /// Post a command and wait (up to 2 s) for its answer.
-  bool run_command(LoopCommand c, LoopAnswer& a) {
+  /// Post a command and wait (up to timeout_ms) for its answer.
+  bool run_command(LoopCommand c, LoopAnswer& a, int timeout_ms = 2000) {
     if (!loop->post(c)) return false;
-    for (int i = 0; i < 2000; ++i) {
+    for (int i = 0; i < timeout_ms; ++i) {
       drain_records();
       if (loop->answer(a)) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -389,11 +389,14 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 
-  // controlled stop: hold where the plate is, then stop the loop (the KRC leaves command mode when the
-  // answers stop: its own supervision)
+  // controlled stop: the controller holds where the plate is, the start request is cleared in the KRL data
+  // and the loop keeps answering until both KRCs have called friStop (they hold the arms), then it stops
   LoopAnswer a;
-  (void)prog.run_command(LoopCommand::kAbort, a);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const bool answered = prog.run_command(LoopCommand::kStopRobot, a, 3000);
+  if (!quiet) {
+    if (answered && ok(a.status)) std::printf("coop-run: both KRCs left COMMAND (friStop)\n");
+    else std::printf("coop-run: the KRCs did not confirm friStop within 2 s: their own supervision stops them\n");
+  }
   loop->stop();
   prog.drain_records();
   const hal::posix::LoopStats s = loop->stats();

@@ -99,6 +99,10 @@ void KrcEmulator::on_command(std::size_t a, const std::uint8_t* data, std::size_
   if (arm.pending_latency_s > arm.stats.max_latency_s) arm.stats.max_latency_s = arm.pending_latency_s;
   if (latency_sink_ != nullptr) latency_sink_(latency_user_, a, arm.pending_latency_s);
   arm.request = (c.krl.bool_data & kKrlBoolStartRequest) != 0;
+  if (arm.request) {
+    arm.request_seen = true;
+    arm.stopped_by_remote = false;
+  }
 }
 
 void KrcEmulator::close_cycle(std::size_t a) noexcept {
@@ -152,7 +156,8 @@ void KrcEmulator::update_state(std::size_t a) noexcept {
   Arm& arm = arm_[a];
   const Vec7 q = plant_->state().q.segment<7>(Eigen::Index(7 * a));
   if (arm.state == FriState::kMonitor) {
-    if (int(arm.quality) >= int(config_.start_quality) && (config_.auto_start || arm.request)) {
+    if (int(arm.quality) >= int(config_.start_quality) &&
+        ((config_.auto_start && !arm.stopped_by_remote) || arm.request)) {
       if (++arm.start_count >= config_.start_delay_cycles) {
         arm.state = FriState::kCommand;  // friStart()
         ++arm.stats.starts;
@@ -165,8 +170,13 @@ void KrcEmulator::update_state(std::size_t a) noexcept {
       arm.start_count = 0;
     }
   } else if (arm.state == FriState::kCommand) {
-    if (int(arm.quality) < int(FriQuality::kBad) || (!config_.auto_start && !arm.request)) {
+    // friStop: the quality fell, or the remote cleared its start request (with auto_start too, once the
+    // remote has set it: the KRL program's WAIT FOR NOT $FRI_FRM_BOOL[1])
+    const bool request_cleared = !arm.request && (!config_.auto_start || arm.request_seen);
+    if (int(arm.quality) < int(FriQuality::kBad) || request_cleared) {
       arm.state = FriState::kMonitor;  // friStop(): the KRC holds the arm where it is
+      arm.stopped_by_remote = request_cleared;  // auto_start waits for a new request then
+      arm.request_seen = false;
       arm.q_latch = q;
       ++arm.stats.stops;
     }

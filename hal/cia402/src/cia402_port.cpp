@@ -23,6 +23,7 @@ const char* to_string(SafeReason reason) noexcept {
     case SafeReason::kMissedCommands: return "missed commands";
     case SafeReason::kBringUpTimeout: return "bring-up timeout";
     case SafeReason::kCarrierError: return "carrier error";
+    case SafeReason::kStopRequested: return "stop requested";
   }
   return "unknown";
 }
@@ -53,6 +54,13 @@ Status Cia402RobotPort::start() noexcept {
   phase_cycles_ = 0;
   consecutive_missed_ = 0;
   started_ = true;
+  return Status::kOk;
+}
+
+Status Cia402RobotPort::request_stop() noexcept {
+  enter_safe(SafeReason::kStopRequested, kDrives);  // keeps an earlier cause
+  for (std::size_t i = 0; i < kDrives; ++i)
+    if (state_[i] == DriveState::kOperationEnabled) return Status::kBusy;
   return Status::kOk;
 }
 

@@ -26,6 +26,8 @@ const char* to_string(FriPortPhase phase) noexcept {
     case FriPortPhase::kSwitching: return "switching";
     case FriPortPhase::kCommanding: return "commanding";
     case FriPortPhase::kSafe: return "safe";
+    case FriPortPhase::kStopping: return "stopping";
+    case FriPortPhase::kStopped: return "stopped";
   }
   return "unknown";
 }
@@ -227,7 +229,19 @@ void FriRobotPort::advance_phase() noexcept {
           break;
         }
       break;
-    case FriPortPhase::kSafe: break;
+    case FriPortPhase::kStopping:
+      if (both && state_is(FriState::kMonitor)) {
+        phase_ = FriPortPhase::kStopped;
+        break;
+      }
+      for (const Arm& a : arm_)  // the link lost while the KRCs stop: the safe state, as when commanding
+        if (a.counters.consecutive_bad >= config_.max_consecutive_bad_cycles) {
+          enter_safe_state();
+          break;
+        }
+      break;
+    case FriPortPhase::kSafe:
+    case FriPortPhase::kStopped: break;
   }
 }
 
@@ -239,8 +253,20 @@ void FriRobotPort::enter_safe_state() noexcept {
   for (Arm& a : arm_) a.q_hold = a.q;
 }
 
+Status FriRobotPort::request_stop() noexcept {
+  if (phase_ == FriPortPhase::kSafe) {
+    const bool out = arm_[0].msr.intf.state != FriState::kCommand && arm_[1].msr.intf.state != FriState::kCommand;
+    return out ? Status::kOk : Status::kBusy;
+  }
+  if (phase_ != FriPortPhase::kStopping && phase_ != FriPortPhase::kStopped) {
+    phase_ = FriPortPhase::kStopping;
+    phase_cycles_ = 0;
+  }
+  return phase_ == FriPortPhase::kStopped ? Status::kOk : Status::kBusy;
+}
+
 Status FriRobotPort::reenable() noexcept {
-  if (phase_ != FriPortPhase::kSafe) return Status::kWrongState;
+  if (phase_ != FriPortPhase::kSafe && phase_ != FriPortPhase::kStopped) return Status::kWrongState;
   phase_ = FriPortPhase::kWaitMonitor;
   phase_cycles_ = 0;
   ++counters_.reenables;
@@ -250,7 +276,10 @@ Status FriRobotPort::reenable() noexcept {
 
 bool FriRobotPort::arm_commanding(std::size_t i) const noexcept {
   const Arm& a = arm_[i];
-  return phase_ == FriPortPhase::kCommanding && a.fresh && a.msr.intf.state == FriState::kCommand &&
+  // while stopping, an arm still in COMMAND keeps the controller's torque (it holds the plate) until its KRC
+  // has called friStop
+  const bool sending = phase_ == FriPortPhase::kCommanding || phase_ == FriPortPhase::kStopping;
+  return sending && a.fresh && a.msr.intf.state == FriState::kCommand &&
          int(a.msr.intf.quality) >= int(config_.min_command_quality);
 }
 

@@ -92,6 +92,12 @@ class RobotPort {
   /// next read(). kOk when the start-up began again; kWrongState in an open cycle or when the transport is
   /// not in a state it restarts from (FRI: not in its safe state).
   [[nodiscard]] virtual Status reenable() noexcept = 0;
+  /// End commanding under control; call it after each write() until it returns kOk (kBusy: the robot has not
+  /// stopped yet). FRI: the start request is cleared in the KRL data (the KRL program calls friStop) and an
+  /// arm still in COMMAND keeps getting the controller's torque; then the KRCs hold the arms (kMonitoring).
+  /// CiA 402: quick stop, then disable voltage, zero torque (kFault). The simulation: the brakes (kFault).
+  /// reenable() starts over.
+  [[nodiscard]] virtual Status request_stop() noexcept = 0;
 
  protected:
   RobotPort() = default;

@@ -72,6 +72,7 @@ enum class SafeReason : std::uint8_t {
   kMissedCommands,    ///< more than max_missed_commands cycles without a valid write()
   kBringUpTimeout,    ///< bring-up did not finish within bringup_timeout_cycles
   kCarrierError,      ///< the link's receive/send failed
+  kStopRequested,     ///< request_stop(): the program ends commanding
 };
 const char* to_string(PortPhase phase) noexcept;
 const char* to_string(SafeReason reason) noexcept;
@@ -97,6 +98,9 @@ class Cia402RobotPort final : public RobotPort {
   /// first read(), and again (as reenable()) after a safe state, between a write() and the next read().
   [[nodiscard]] Status start() noexcept;
   [[nodiscard]] Status reenable() noexcept override { return start(); }
+  /// The safe state on request (SafeReason::kStopRequested: quick stop / disable voltage, zero torque); kOk
+  /// once no drive reports operation enabled any more.
+  [[nodiscard]] Status request_stop() noexcept override;
 
   [[nodiscard]] Status read(RobotState& state) noexcept override;
   [[nodiscard]] Status write(const RobotCommand& command) noexcept override;

@@ -13,6 +13,9 @@
 //   start_quality_cycles--> kSwitching (start request set in the KRL data; the KRL program calls
 //   friStart) --both COMMAND for switch_cycles--> kCommanding
 //   kCommanding --max_consecutive_bad_cycles bad cycles on either arm--> kSafe --reenable()--> kWaitMonitor
+//   any phase but kSafe --request_stop()--> kStopping (start request cleared: the KRL program calls friStop;
+//   the controller's torque is still sent to an arm in COMMAND) --both arms MONITOR--> kStopped
+//   --reenable()--> kWaitMonitor
 // Until kCommanding every measurement is answered with the measured positions and zero added torque
 // (nothing jumps). In kSafe the arms are held where they were (joint impedance hold_stiffness), the
 // start request is cleared (the KRL program calls friStop), read() returns kWrongState and every
@@ -56,6 +59,8 @@ enum class FriPortPhase : std::uint8_t {
   kSwitching,        ///< start requested; echoing until both are in COMMAND and settled
   kCommanding,       ///< the controller's torque is sent
   kSafe,             ///< safe state: holding; needs reenable()
+  kStopping,         ///< request_stop(): start request cleared, waiting for both KRCs to leave COMMAND
+  kStopped,          ///< both KRCs in MONITOR after request_stop() (they hold the arms); needs reenable()
 };
 const char* to_string(FriPortPhase phase) noexcept;
 
@@ -107,6 +112,9 @@ class FriRobotPort final : public RobotPort {
 
   /// Leave kSafe: the start-up runs again (monitor, quality, command). kWrongState unless in kSafe.
   [[nodiscard]] Status reenable() noexcept override;
+  /// End commanding under control (friStop through the KRL data): kBusy until both KRCs report MONITOR,
+  /// then kOk. From kSafe: kOk once both have left COMMAND.
+  [[nodiscard]] Status request_stop() noexcept override;
   /// Enter kSafe now (e.g. the application's own watchdog).
   void enter_safe_state() noexcept;
 

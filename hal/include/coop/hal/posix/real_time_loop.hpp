@@ -45,6 +45,9 @@ enum class LoopCommand : std::uint8_t {
   /// Copy the active skill into the loop's snapshot (skill_snapshot()): the Controller's skill may only be read
   /// on the loop's thread. kNotReady when there is no skill.
   kSnapshotSkill,
+  /// End commanding under control: the controller holds (Controller::abort() from a motion), then the port's
+  /// request_stop() after every write until the robot confirms (kOk) or kStopCycles passed (kBusy).
+  kStopRobot,
 };
 [[nodiscard]] const char* to_string(LoopCommand command) noexcept;
 
@@ -103,6 +106,8 @@ class RealTimeLoop {
   static constexpr std::size_t kCommandRing = 64;
   /// kClearFault: cycles the controller may wait for the re-enabled port's arms to read as not stopped.
   static constexpr std::uint64_t kClearCycles = 1000;
+  /// kStopRobot: cycles the robot may take to confirm the stop (FRI: both KRCs in MONITOR).
+  static constexpr std::uint64_t kStopCycles = 2000;
 
   RealTimeLoop(RobotPort& port, Controller& controller) noexcept : port_(port), controller_(controller) {}
   ~RealTimeLoop() { stop(); }
@@ -154,6 +159,9 @@ class RealTimeLoop {
   bool clear_pending_ = false;
   std::uint64_t clear_deadline_ = 0;
   LoopAnswer clear_answer_{};
+  bool stop_pending_ = false;  ///< kStopRobot: request_stop() after each write until confirmed
+  std::uint64_t stop_deadline_ = 0;
+  LoopAnswer stop_answer_{};
   std::atomic<std::uint64_t> cycles_{0}, overruns_{0}, dropped_answers_{0};
   std::atomic<std::int64_t> worst_work_ns_{0}, worst_lateness_ns_{0};
 };

@@ -30,6 +30,8 @@ class SimRobotPort final : public RobotPort {
 
   /// Leave the fault state (explicit re-enable): the held command becomes zero torque.
   [[nodiscard]] Status reenable() noexcept override;
+  /// The brakes at once (the fault state's joint damping): kOk.
+  [[nodiscard]] Status request_stop() noexcept override;
   /// Start over after plant.reset(): cycle 0, counters cleared.
   void restart() noexcept;
 
