@@ -185,6 +185,8 @@ void RealTimeLoop::run_loop() noexcept {
       r.p_desired[i] = o.reference.absolute.p[i];
       r.p_measured[i] = o.task.p_a[i];
     }
+    r.e_rp_m = o.task.e_rp.norm();
+    r.e_rq_rad = o.task.e_rq.norm();
     for (int i = 0; i < 14; ++i) r.tau[i] = o.tau[i];
     r.learning_pending = o.learning_pending;
     (void)records_.try_push(r);  // a full ring counts the record as dropped: the loop never waits

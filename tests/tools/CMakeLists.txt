@@ -6,6 +6,9 @@ if(TARGET coop-sim AND TARGET fri-robot-sim AND TARGET coop-cia402-drive-sim)
             $<TARGET_FILE:coop-sim> $<TARGET_FILE:fri-robot-sim> $<TARGET_FILE:coop-cia402-drive-sim>)
   set_tests_properties(coop_programs_refuse_bad_options PROPERTIES TIMEOUT 120)
 endif()
+# The phase logs tools/plot reads, as coop-sim and coop-run write them.
+coop_add_test(coop_test_run_log SOURCES test_run_log.cpp LIBS coop_run_log)
+target_compile_definitions(coop_test_run_log PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # coop-run's configuration: the example files in docs/ and every kind of mistake.
 if(TARGET coop_run_config)
   coop_add_test(coop_test_run_config SOURCES test_run_config.cpp LIBS coop_run_config)

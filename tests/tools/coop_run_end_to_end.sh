@@ -51,6 +51,9 @@ grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run1.log" || fail "
 [ -s "$dir/skill.coop" ] || fail "no skill file"
 ls "$dir"/runs/coop-run-*/ticks.csv > /dev/null 2>&1 || fail "no ticks.csv"
 grep -q '"cycles"' "$dir"/runs/coop-run-*/run.json || fail "no run.json"
+demo_rows=$(cat "$dir"/runs/coop-run-*/demonstration.csv 2>/dev/null | grep -c ',demonstrating,')
+[ "$demo_rows" -ge 150 ] || fail "demonstration.csv has $demo_rows rows of the 2 s demonstration (1 in 10 cycles)"
+grep -q '"repetitions": \[\]' "$dir"/runs/coop-run-*/summary.json || fail "no summary.json for tools/plot"
 
 # 2. restart with the saved skill: loaded, ready at once (a repetition may start); repeated like step 1
 run_second() {

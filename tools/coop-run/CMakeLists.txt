@@ -8,7 +8,7 @@ target_compile_options(coop_run_config PRIVATE -Wall -Wextra -Wshadow -Werror)
 
 if(TARGET coop_hal_fri_posix AND TARGET coop_hal_posix)
   add_executable(coop-run main.cpp)
-  target_link_libraries(coop-run PRIVATE coop_run_config coop::hal_posix coop::hal_fri_posix coop_tools_cli)
+  target_link_libraries(coop-run PRIVATE coop_run_config coop::hal_posix coop::hal_fri_posix coop_tools_cli coop_run_log)
   target_compile_options(coop-run PRIVATE -Wall -Wextra -Werror)
   install(TARGETS coop-run RUNTIME DESTINATION bin)
 endif()

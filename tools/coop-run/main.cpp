@@ -36,6 +36,7 @@
 #include "coop/model/bimanual_model.hpp"
 #include "coop/platform/posix/control_socket.hpp"
 #include "coop/tools/cli.hpp"
+#include "coop/tools/run_log.hpp"
 #include "run_config.hpp"
 
 using namespace coop;
@@ -98,6 +99,9 @@ struct Program {
   TickRecord last{};
   bool has_last = false;
   std::ofstream ticks;
+  coop::tools::PhaseLog phases;  ///< demonstration.csv, repetition_NN.csv, summary.json: what tools/plot reads
+  bool phases_open = false;
+  std::int64_t t0_ns = -1;       ///< the first record's time: the phase files' t_s starts there
   std::uint32_t saved_repetition = 0;
 
   /// Post a command and wait (up to timeout_ms) for its answer.
@@ -196,6 +200,23 @@ struct Program {
                       double(r.work_ns) * 1e-3, double(r.lateness_ns) * 1e-3, hal::to_string(r.arm[0]),
                       hal::to_string(r.arm[1]), to_string(r.last_error));
         ticks << b;
+      }
+      if (phases_open) {
+        if (t0_ns < 0) t0_ns = r.t_ns;
+        coop::tools::PhaseRow row;  // the person's force, the hole, the intention: unknown on the robot
+        row.t_s = double(r.t_ns - t0_ns) * 1e-9;
+        row.state = to_string(r.state);
+        row.x = r.x;
+        row.nu = r.nu;
+        for (int i = 0; i < 3; ++i) {
+          row.p_desired[i] = r.p_desired[i];
+          row.p_measured[i] = r.p_measured[i];
+          row.k_path[i] = r.k_path[i];
+        }
+        row.v_a = r.v_a;
+        row.e_rp_m = r.e_rp_m;
+        row.e_rq_deg = r.e_rq_rad * coop::tools::kDegreesPerRadian;
+        phases.add(row, r.repetition);
       }
       report_change(r);
       last = r;
@@ -336,6 +357,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   prog.ticks.open(run_dir / "ticks.csv");
+  prog.phases_open = prog.phases.open(run_dir.string(), coop::tools::kPhaseCsvDecimation, "coop-run");
   prog.ticks << "cycle,t_s,state,repetition,x,nu,v_a,k_n,k_b,k_t,pd_x,pd_y,pd_z,pm_x,pm_y,pm_z,work_us,lateness_us,arm1,arm2,last_error\n";
 
   coop::posix::ControlSocket control;
@@ -401,6 +423,7 @@ int main(int argc, char** argv) {
   prog.drain_records();
   const hal::posix::LoopStats s = loop->stats();
   prog.ticks.close();
+  const bool phases_written = prog.phases_open && prog.phases.finish();
   control.close();
   std::ofstream run_json(run_dir / "run.json");
   run_json << "{\n  \"transport\": \"fri\",\n  \"cycles\": " << s.cycles << ",\n  \"overruns\": " << s.overruns
@@ -410,6 +433,7 @@ int main(int argc, char** argv) {
   write_fri_counters(run_json, *port);  // read after the loop's thread has ended
   run_json << "}\n";
   run_json.close();
+  if (!phases_written) std::fprintf(stderr, "coop-run: the phase logs (summary.json) in %s could not be written\n", run_dir.c_str());
   if (!quiet) {
     std::printf("coop-run: %llu cycles, %llu overruns, worst cycle %.0f us; logs in %s\n",
                 static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.overruns),

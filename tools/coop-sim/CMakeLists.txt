@@ -9,7 +9,7 @@ endif()
 
 add_library(coop_experiment STATIC experiment.cpp transports.cpp)
 target_include_directories(coop_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(coop_experiment PUBLIC coop::core coop::hal_sim coop::hal_posix nlohmann_json::nlohmann_json)
+target_link_libraries(coop_experiment PUBLIC coop::core coop::hal_sim coop::hal_posix coop_run_log nlohmann_json::nlohmann_json)
 # The transports (transports.hpp): the emulated KRC (tools/fri-robot-sim) and the simulated drives
 # (tools/cia402-drive-sim); both are host targets defined in sibling folders (names resolve at generation).
 target_link_libraries(coop_experiment PUBLIC coop_fri_krc coop_cia402_drive_sim)

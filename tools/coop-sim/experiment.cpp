@@ -18,6 +18,7 @@
 #include "coop/hal/sim/sim_robot_port.hpp"
 #include "coop/math/linalg.hpp"
 #include "coop/math/quaternion.hpp"
+#include "coop/tools/run_log.hpp"
 #include "coop/hal/posix/periodic_pacer.hpp"
 #include "transports.hpp"
 #ifdef COOP_SIM_HAVE_MUJOCO
@@ -406,8 +407,7 @@ class Recorder {
   Recorder(const Rig& rig, const Scenario& sc, const std::string& path) : rig_(rig), decimation_(sc.csv_decimation) {
     if (!path.empty()) {
       file_.open(path);
-      file_ << "t_s,state,phase_x,s_nominal,nu,pd_x,pd_y,pd_z,pm_x,pm_y,pm_z,v_a,k_n,k_b,k_t,F_x,F_y,F_z,F_abs,"
-               "e_rp_m,e_rq_deg,hole_x,hole_y,hole_z,intended_x,intended_y,intended_z,segment,kind\n";
+      file_ << coop::tools::kPhaseCsvHeader;
     }
   }
   bool good() const { return !file_.is_open() || file_.good(); }
@@ -443,19 +443,27 @@ class Recorder {
     }
     if (file_.is_open() && (count_++ % decimation_) == 0) {
       const Vec3 h = hole_position(rig_);
-      const double x = std::max(o.x, 1e-12);
-      char buf[640];
-      std::snprintf(buf, sizeof buf,
-                    "%.3f,%s,%.6f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.2f,%.2f,%.2f,%.3f,%.3f,%.3f,%.3f,"
-                    "%.3e,%.3e,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%s\n",
-                    rig_.t, to_string(o.state), o.x, std::log(1.0 / x) / config::kAlphaX, o.nu,
-                    o.reference.absolute.p.x(), o.reference.absolute.p.y(), o.reference.absolute.p.z(), o.task.p_a.x(),
-                    o.task.p_a.y(), o.task.p_a.z(), o.v_a, o.k_path(0), o.k_path(1), o.k_path(2),
-                    human_active ? rig_.cw_out.force_b.x() : 0.0, human_active ? rig_.cw_out.force_b.y() : 0.0,
-                    human_active ? rig_.cw_out.force_b.z() : 0.0, F, e_rp, e_rq_deg, h.x(), h.y(), h.z(), rig_.cw_out.p_intended_b.x(),
-                    rig_.cw_out.p_intended_b.y(), rig_.cw_out.p_intended_b.z(),
-                    human_active ? int(rig_.cw_out.segment) : -1,
-                    human_active ? (rig_.cw_out.kind == SegmentKind::kPrecision ? "precision" : "free") : "none");
+      coop::tools::PhaseRow row;
+      row.t_s = rig_.t;
+      row.state = to_string(o.state);
+      row.x = o.x;
+      row.nu = o.nu;
+      for (int i = 0; i < 3; ++i) {
+        row.p_desired[i] = o.reference.absolute.p(i);
+        row.p_measured[i] = o.task.p_a(i);
+        row.k_path[i] = o.k_path(i);
+        row.force[i] = human_active ? rig_.cw_out.force_b(i) : 0.0;
+        row.hole[i] = h(i);
+        row.intended[i] = rig_.cw_out.p_intended_b(i);
+      }
+      row.v_a = o.v_a;
+      row.force_abs = F;
+      row.e_rp_m = e_rp;
+      row.e_rq_deg = e_rq_deg;
+      row.segment = human_active ? int(rig_.cw_out.segment) : -1;
+      row.kind = human_active ? (rig_.cw_out.kind == SegmentKind::kPrecision ? "precision" : "free") : "none";
+      char buf[768];
+      (void)coop::tools::format_phase_row(row, buf, sizeof buf);
       file_ << buf;
     }
   }

@@ -19,6 +19,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coop/tools/run_log.hpp"
+
 namespace coop::experiment {
 
 /// Everything a run is made of. Defaults: the paper's section V (docs/experiment.md).
@@ -38,7 +40,7 @@ struct Scenario {
   bool realtime = false;                ///< pace the loop at 1 kHz wall time (PeriodicClock)
   std::string output_dir = "results/paper-experiment";
   bool write_files = true;              ///< CSV logs, summary.json, scenario.json
-  int csv_decimation = 10;              ///< one CSV row every this many ticks (10: 100 Hz)
+  int csv_decimation = coop::tools::kPhaseCsvDecimation;  ///< one CSV row every this many ticks (10: 100 Hz)
   // --- the controller (paper values) ---
   double zeta = 0.4;                    ///< learning factor of (30)-(32)
   double K_rp = 800.0;                  ///< relative stiffness [paper's N/m]

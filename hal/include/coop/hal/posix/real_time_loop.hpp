@@ -73,6 +73,7 @@ struct TickRecord {
   double x = 1, nu = 1, v_a = 0;
   double k_path[3] = {0, 0, 0};
   double p_desired[3] = {0, 0, 0}, p_measured[3] = {0, 0, 0};
+  double e_rp_m = 0, e_rq_rad = 0;  ///< |relative position error|, |relative orientation error|
   double tau[14] = {};
   bool learning_pending = false;
 };
