@@ -144,9 +144,32 @@ TEST(RunConfig, TheTransportsSectionIsRequiredAndTheOthersRefused) {
   CHECK(mentions(refused(j), "is not a MAC address"));
   j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"interface": "a-name-far-too-long-for-linux", "peer_mac": "02:00:00:00:00:01"}})");
   CHECK(mentions(refused(j), "is not a network interface name"));
+  // the EtherCAT-style link's carriers: each with its own keys
+  j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"carrier": "udp", "interface": "eth1"}})");
+  CHECK(mentions(refused(j), "'ethercat.interface' is not used with carrier \"udp\""));
+  j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"carrier": "udp", "local_port": 5000, "peer_port": 5000}})");
+  CHECK(mentions(refused(j), "must differ from 'ethercat.local_port'"));
+  j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"interface": "eth1", "peer_mac": "02:00:00:00:00:01", "peer_port": 1}})");
+  CHECK(mentions(refused(j), "'ethercat.peer_port' is not used with carrier \"raw\""));
+  j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"carrier": "pigeon"}})");
+  CHECK(mentions(refused(j), "is not one of \"raw\", \"udp\""));
   j = fri_config();
   j["save_skill_after_repetition"] = true;
   CHECK(mentions(refused(j), "needs a 'skill_file'"));
+}
+
+TEST(RunConfig, TheEthercatUdpCarrierTakesItsPortsAndDefaults) {
+  RunConfig c;
+  std::string error;
+  CHECK(config_from_json(json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"carrier": "udp"}})"), c, error));
+  CHECK_EQUAL(std::string("udp"), c.ethercat.carrier);
+  CHECK_EQUAL(34981, c.ethercat.local_port);
+  CHECK_EQUAL(34980, c.ethercat.peer_port);
+  CHECK(config_from_json(
+      json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"carrier": "udp", "local_port": 40001, "peer_port": 40000}})"),
+      c, error));
+  CHECK_EQUAL(40001, c.ethercat.local_port);
+  CHECK_EQUAL(40000, c.ethercat.peer_port);
 }
 
 TEST(RunConfig, AFileThatIsNotJsonOrMissingIsRefused) {

@@ -7,8 +7,8 @@
 // is refused when the system does not grant the real-time setup, unless --allow-non-rt. Operator commands, one
 // per line, come from the terminal (standard input) and from the optional control socket; each gets one answer
 // line. The main thread is the console and the log writer: it drains the loop's records into ticks.csv and
-// prints a status line once a second. Transports: FRI (both arms over UDP). The CiA 402 configurations are
-// validated but not run by this version (the program says so and exits).
+// prints a status line once a second. Transports: FRI (both arms over UDP), CiA 402 drives over SocketCAN or
+// over the EtherCAT-style link (raw Ethernet, or UDP on the loopback for the drive simulator).
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -28,6 +28,12 @@
 #include <unistd.h>
 
 #include "coop/controller/controller.hpp"
+#include "coop/hal/can/canopen.hpp"
+#include "coop/hal/can/posix/socket_carriers.hpp"
+#include "coop/hal/cia402/cia402_port.hpp"
+#include "coop/hal/cia402/posix/monotonic_clock.hpp"
+#include "coop/hal/ethercat/ethercat.hpp"
+#include "coop/hal/ethercat/posix/socket_carriers.hpp"
 #include "coop/hal/fri/fri_robot_port.hpp"
 #include "coop/hal/fri/posix/fri_udp_transport.hpp"
 #include "coop/hal/posix/real_time_loop.hpp"
@@ -46,6 +52,7 @@ using coop::hal::posix::LoopAnswer;
 using coop::hal::posix::LoopCommand;
 using coop::hal::posix::RealTimeLoop;
 using coop::hal::posix::TickRecord;
+using coop::hal::ArmStatus;
 
 namespace {
 
@@ -142,8 +149,14 @@ struct Program {
     return line;
   }
 
+  /// A link dropout shorter than this many cycles (one lost datagram or frame) is not an event: the status
+  /// line and run.json count them.
+  static constexpr std::uint64_t kDropoutEventCycles = 10;
+  std::uint64_t offline_since[2] = {0, 0};
+  bool offline_reported[2] = {false, false};
+
   /// A change of the controller's state or of an arm's link, printed as it happens, with the reason.
-  void report_change(const TickRecord& r) const {
+  void report_change(const TickRecord& r) {
     if (quiet || !has_last) return;
     if (r.state != last.state) {
       std::printf("event: cycle %llu: %s -> %s", static_cast<unsigned long long>(r.cycle), to_string(last.state),
@@ -152,11 +165,32 @@ struct Program {
         std::printf(" (%s)", to_string(r.last_error));
       std::printf("\n");
     }
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto cycle = static_cast<unsigned long long>(r.cycle);
+      if (r.arm[a] == ArmStatus::kOffline) {
+        if (last.arm[a] != ArmStatus::kOffline) {
+          offline_since[a] = r.cycle;
+          offline_reported[a] = false;
+        } else if (!offline_reported[a] && r.cycle - offline_since[a] >= kDropoutEventCycles) {
+          std::printf("event: cycle %llu: arm %zu offline since cycle %llu\n", cycle, a + 1,
+                      static_cast<unsigned long long>(offline_since[a]));
+          offline_reported[a] = true;
+        }
+        continue;
+      }
+      if (r.arm[a] == last.arm[a]) continue;
+      if (last.arm[a] == ArmStatus::kOffline) {
+        if (!offline_reported[a] && r.arm[a] == arm_before_offline[a]) continue;  // a short dropout
+        std::printf("event: cycle %llu: arm %zu offline -> %s\n", cycle, a + 1, hal::to_string(r.arm[a]));
+        continue;
+      }
+      std::printf("event: cycle %llu: arm %zu %s -> %s\n", cycle, a + 1, hal::to_string(last.arm[a]),
+                  hal::to_string(r.arm[a]));
+    }
     for (std::size_t a = 0; a < 2; ++a)
-      if (r.arm[a] != last.arm[a])
-        std::printf("event: cycle %llu: arm %zu %s -> %s\n", static_cast<unsigned long long>(r.cycle), a + 1,
-                    hal::to_string(last.arm[a]), hal::to_string(r.arm[a]));
+      if (r.arm[a] != ArmStatus::kOffline) arm_before_offline[a] = r.arm[a];
   }
+  ArmStatus arm_before_offline[2] = {ArmStatus::kOffline, ArmStatus::kOffline};
 
   /// One operator line to its answer.
   std::string handle(const std::string& line, bool& quit) {
@@ -225,6 +259,126 @@ struct Program {
   }
 };
 
+/// The robot port the configuration names, with everything it runs on (owned here, outliving the loop).
+struct Robot {
+  std::unique_ptr<hal::fri::FriUdpTransport> fri_transport;
+  std::unique_ptr<hal::fri::FriRobotPort> fri;
+  hal::cia402::PosixMonotonicClock clock;
+  std::unique_ptr<hal::can::SocketCanCarrier> can_bus[2];
+  std::unique_ptr<hal::can::CanopenLink> can_link;
+  std::unique_ptr<hal::ethercat::RawEthercatCarrier> ecat_raw;
+  std::unique_ptr<hal::ethercat::DatagramEthercatCarrier> ecat_udp;
+  std::unique_ptr<hal::ethercat::EthercatLink> ecat_link;
+  std::unique_ptr<hal::cia402::Cia402RobotPort> cia402;
+  hal::RobotPort* port = nullptr;
+  bool paced_by_port = false;  ///< FRI: the KRC's measurement paces the loop; CiA 402: the loop's own clock
+};
+
+/// Open the configured transport: FRI (datagrams only from the configured KRCs), CiA 402 over SocketCAN
+/// (PF_CAN raw sockets) or over the EtherCAT-style link (raw Ethernet, or UDP on the loopback).
+bool open_robot(const coop::tools::run::RunConfig& cfg, Robot& r, std::string& error) {
+  if (cfg.transport == "fri") {
+    hal::fri::FriUdpConfig udp;
+    for (std::size_t a = 0; a < 2; ++a) {
+      udp.arm[a].local_address = cfg.fri.arms[a].local_address.c_str();
+      udp.arm[a].local_port = cfg.fri.arms[a].local_port;
+      udp.arm[a].peer_address = cfg.fri.arms[a].krc_address.c_str();
+      udp.arm[a].peer_port = cfg.fri.arms[a].krc_port;
+    }
+    r.fri_transport = std::make_unique<hal::fri::FriUdpTransport>();
+    if (!ok(r.fri_transport->open(udp))) {
+      error = "cannot open the FRI sockets (" + cfg.fri.arms[0].local_address + ":" +
+              std::to_string(cfg.fri.arms[0].local_port) + ", " + cfg.fri.arms[1].local_address + ":" +
+              std::to_string(cfg.fri.arms[1].local_port) + ")";
+      return false;
+    }
+    hal::fri::FriPortConfig pc;
+    pc.cycle_s = cfg.fri.cycle_time_s;
+    r.fri = std::make_unique<hal::fri::FriRobotPort>(*r.fri_transport, pc);
+    r.port = r.fri.get();
+    r.paced_by_port = true;
+    return true;
+  }
+  hal::cia402::ProcessDataLink* link = nullptr;
+  if (cfg.transport == "cia402-can") {
+    hal::can::CanCarrier* buses[2];
+    for (std::size_t b = 0; b < 2; ++b) {
+      r.can_bus[b] = std::make_unique<hal::can::SocketCanCarrier>();
+      const Status s = r.can_bus[b]->open(cfg.can.interfaces[b].c_str(), cfg.can.fd);
+      if (!ok(s)) {
+        error = "cannot open CAN interface " + cfg.can.interfaces[b] + ": " +
+                (s == Status::kNotReady ? std::string("no PF_CAN or no such interface (ip link show)")
+                                        : std::string(std::strerror(r.can_bus[b]->last_errno())));
+        return false;
+      }
+      buses[b] = r.can_bus[b].get();
+    }
+    hal::can::CanopenLinkConfig lc;
+    lc.fd = cfg.can.fd;
+    lc.first_node = std::uint8_t(cfg.can.first_node);
+    lc.clock = &r.clock;
+    r.can_link = std::make_unique<hal::can::CanopenLink>(buses, lc);
+    link = r.can_link.get();
+  } else {
+    hal::ethercat::EthercatCarrier* carrier = nullptr;
+    if (cfg.ethercat.carrier == "udp") {
+      int fd = -1;
+      if (!ok(hal::ethercat::open_udp(std::uint16_t(cfg.ethercat.local_port), std::uint16_t(cfg.ethercat.peer_port), fd))) {
+        error = "cannot bind UDP 127.0.0.1:" + std::to_string(cfg.ethercat.local_port);
+        return false;
+      }
+      r.ecat_udp = std::make_unique<hal::ethercat::DatagramEthercatCarrier>(fd);
+      carrier = r.ecat_udp.get();
+    } else {
+      hal::ethercat::Mac peer;
+      for (std::size_t i = 0; i < 6; ++i) peer.b[i] = cfg.ethercat.peer_mac[i];
+      r.ecat_raw = std::make_unique<hal::ethercat::RawEthercatCarrier>();
+      if (!ok(r.ecat_raw->open(cfg.ethercat.interface.c_str(), peer))) {
+        error = "cannot open raw Ethernet on " + cfg.ethercat.interface +
+                " (AF_PACKET needs CAP_NET_RAW: setcap cap_net_raw+ep coop-run; or no such interface)";
+        return false;
+      }
+      carrier = r.ecat_raw.get();
+    }
+    hal::ethercat::EthercatLinkConfig lc;
+    lc.clock = &r.clock;
+    lc.master_mac = hal::ethercat::Mac{{0x02, 0x00, 0x00, 0x00, 0x00, 0x00}};  // locally administered
+    r.ecat_link = std::make_unique<hal::ethercat::EthercatLink>(*carrier, lc);
+    link = r.ecat_link.get();
+  }
+  r.cia402 = std::make_unique<hal::cia402::Cia402RobotPort>(*link, hal::cia402::lwr4_config());
+  const Status s = r.cia402->start();
+  if (!ok(s)) {
+    error = std::string("the CiA 402 port did not start: ") + to_string(s);
+    return false;
+  }
+  r.port = r.cia402.get();
+  r.paced_by_port = false;
+  return true;
+}
+
+/// The CiA 402 port's and its link's counters as the "cia402" object of run.json.
+void write_cia402_counters(std::ostream& out, const Robot& r) {
+  const hal::cia402::Cia402RobotPort& p = *r.cia402;
+  out << "  \"cia402\": {\"cycles\": " << p.cycle() << ", \"phase\": \"" << hal::cia402::to_string(p.phase())
+      << "\", \"safe_reason\": \"" << hal::cia402::to_string(p.safe_reason()) << "\", \"safe_cycle\": "
+      << p.safe_cycle() << ", \"missed_commands\": " << p.missed_commands() << ", \"saturated_cycles\": "
+      << p.saturated_cycles();
+  if (r.ecat_link) {
+    const hal::ethercat::EthercatStats& e = r.ecat_link->stats();
+    out << ",\n    \"ethercat\": {\"cycles\": " << e.cycles << ", \"bad_cycles\": " << e.bad_cycles
+        << ", \"lost_frames\": " << e.lost_frames << ", \"wkc_mismatches\": " << e.wkc_mismatches
+        << ", \"late_frames\": " << e.late_frames << ", \"malformed_frames\": " << e.malformed_frames << "}";
+  }
+  if (r.can_link) {
+    const hal::can::CanLinkStats& c = r.can_link->stats();
+    out << ",\n    \"can\": {\"cycles\": " << c.cycles << ", \"missing_inputs\": " << c.missing_inputs
+        << ", \"late_frames\": " << c.late_frames << ", \"malformed_frames\": " << c.malformed_frames
+        << ", \"emcy\": " << c.emcy << ", \"heartbeat_faults\": " << c.heartbeat_faults << "}";
+  }
+  out << "}\n";
+}
+
 /// The FRI port's counters (docs/fri.md) as the "fri" object of run.json.
 void write_fri_counters(std::ostream& out, const hal::fri::FriRobotPort& port) {
   const hal::fri::FriPortCounters& p = port.port_counters();
@@ -285,12 +439,6 @@ int main(int argc, char** argv) {
   coop::tools::run::RunConfig& cfg = prog.config;
   if (allow_non_rt) cfg.real_time.allow_non_rt = true;
   if (prog.skill_path.empty()) prog.skill_path = cfg.skill_file;
-  if (cfg.transport != "fri") {
-    std::fprintf(stderr, "coop-run: transport \"%s\": the configuration is valid, but this version runs FRI only\n",
-                 cfg.transport.c_str());
-    return 2;
-  }
-
   // the model (the default layout, with the configured grasp) and the controller
   BimanualModel model = make_default_bimanual_model();
   if (cfg.has_grasp) {
@@ -327,23 +475,12 @@ int main(int argc, char** argv) {
     if (!quiet) std::printf("skill %s loaded (%u repetitions learned)\n", prog.skill_path.c_str(), skill->repetitions);
   }
 
-  // the robot port: FRI, datagrams only from the configured KRCs
-  hal::fri::FriUdpConfig udp;
-  for (std::size_t a = 0; a < 2; ++a) {
-    udp.arm[a].local_address = cfg.fri.arms[a].local_address.c_str();
-    udp.arm[a].local_port = cfg.fri.arms[a].local_port;
-    udp.arm[a].peer_address = cfg.fri.arms[a].krc_address.c_str();
-    udp.arm[a].peer_port = cfg.fri.arms[a].krc_port;
-  }
-  auto transport = std::make_unique<hal::fri::FriUdpTransport>();
-  if (!ok(transport->open(udp))) {
-    std::fprintf(stderr, "coop-run: cannot open the FRI sockets (%s:%u, %s:%u)\n", udp.arm[0].local_address,
-                 unsigned(udp.arm[0].local_port), udp.arm[1].local_address, unsigned(udp.arm[1].local_port));
+  // the robot port
+  Robot robot;
+  if (!open_robot(cfg, robot, error)) {
+    std::fprintf(stderr, "coop-run: %s\n", error.c_str());
     return 1;
   }
-  hal::fri::FriPortConfig port_config;
-  port_config.cycle_s = cfg.fri.cycle_time_s;
-  auto port = std::make_unique<hal::fri::FriRobotPort>(*transport, port_config);
 
   // logs
   char stamp[32];
@@ -366,14 +503,14 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  // the loop: the KRC's measurements pace it (read() waits for them)
+  // the loop: FRI: the KRC's measurements pace it (read() waits for them); CiA 402: its own clock
   hal::posix::LoopConfig loop_config;
   loop_config.real_time.fifo_priority = cfg.real_time.priority;
   loop_config.real_time.cpu = cfg.real_time.cpu;
   loop_config.real_time.lock_memory = cfg.real_time.lock_memory;
   loop_config.require_real_time = !cfg.real_time.allow_non_rt;
-  loop_config.pace = false;
-  auto loop = std::make_unique<RealTimeLoop>(*port, *prog.controller);
+  loop_config.pace = !robot.paced_by_port;
+  auto loop = std::make_unique<RealTimeLoop>(*robot.port, *prog.controller);
   prog.loop = loop.get();
   if (!loop->start(loop_config, error)) {
     std::fprintf(stderr, "coop-run: %s (--allow-non-rt runs without it)\n", error.c_str());
@@ -411,13 +548,20 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 
-  // controlled stop: the controller holds where the plate is, the start request is cleared in the KRL data
-  // and the loop keeps answering until both KRCs have called friStop (they hold the arms), then it stops
+  // controlled stop: the controller holds where the plate is; FRI: the start request is cleared in the KRL data
+  // and the loop keeps answering until both KRCs have called friStop (they hold the arms); CiA 402: quick stop,
+  // then disable voltage; then the loop stops
   LoopAnswer a;
   const bool answered = prog.run_command(LoopCommand::kStopRobot, a, 3000);
+  const bool confirmed = answered && ok(a.status);
   if (!quiet) {
-    if (answered && ok(a.status)) std::printf("coop-run: both KRCs left COMMAND (friStop)\n");
-    else std::printf("coop-run: the KRCs did not confirm friStop within 2 s: their own supervision stops them\n");
+    if (robot.fri) {
+      std::printf(confirmed ? "coop-run: both KRCs left COMMAND (friStop)\n"
+                            : "coop-run: the KRCs did not confirm friStop within 2 s: their own supervision stops them\n");
+    } else {
+      std::printf(confirmed ? "coop-run: the drives left operation enabled (quick stop, disable voltage)\n"
+                            : "coop-run: the drives did not confirm the stop within 2 s\n");
+    }
   }
   loop->stop();
   prog.drain_records();
@@ -426,11 +570,16 @@ int main(int argc, char** argv) {
   const bool phases_written = prog.phases_open && prog.phases.finish();
   control.close();
   std::ofstream run_json(run_dir / "run.json");
-  run_json << "{\n  \"transport\": \"fri\",\n  \"cycles\": " << s.cycles << ",\n  \"overruns\": " << s.overruns
-           << ",\n  \"worst_work_us\": " << double(s.worst_work_ns) * 1e-3 << ",\n  \"dropped_records\": "
-           << s.dropped_records << ",\n  \"foreign_datagrams\": [" << transport->foreign_datagrams(0) << ", "
-           << transport->foreign_datagrams(1) << "],\n  \"real_time\": \"" << rt_text << "\",\n";
-  write_fri_counters(run_json, *port);  // read after the loop's thread has ended
+  run_json << "{\n  \"transport\": \"" << cfg.transport << "\",\n  \"cycles\": " << s.cycles
+           << ",\n  \"overruns\": " << s.overruns << ",\n  \"worst_work_us\": " << double(s.worst_work_ns) * 1e-3
+           << ",\n  \"dropped_records\": " << s.dropped_records << ",\n  \"real_time\": \"" << rt_text << "\",\n";
+  if (robot.fri) {  // read after the loop's thread has ended
+    run_json << "  \"foreign_datagrams\": [" << robot.fri_transport->foreign_datagrams(0) << ", "
+             << robot.fri_transport->foreign_datagrams(1) << "],\n";
+    write_fri_counters(run_json, *robot.fri);
+  } else {
+    write_cia402_counters(run_json, robot);
+  }
   run_json << "}\n";
   run_json.close();
   if (!phases_written) std::fprintf(stderr, "coop-run: the phase logs (summary.json) in %s could not be written\n", run_dir.c_str());

@@ -199,7 +199,17 @@ bool read_can(Reader r, CanSettings& c) {
 }
 
 bool read_ethercat(Reader r, EthercatSettings& e) {
-  if (!r.only({"interface", "peer_mac"})) return false;
+  if (!r.only({"carrier", "interface", "peer_mac", "local_port", "peer_port"})) return false;
+  if (!r.choice("carrier", {"raw", "udp"}, e.carrier)) return false;
+  if (e.carrier == "udp") {
+    for (const char* raw_only : {"interface", "peer_mac"})
+      if (r.has(raw_only)) return r.fail(r.quoted(raw_only), "is not used with carrier \"udp\" (remove it)");
+    if (!r.integer("local_port", 1, 65535, e.local_port) || !r.integer("peer_port", 1, 65535, e.peer_port)) return false;
+    if (e.local_port == e.peer_port) return r.fail("'ethercat.peer_port'", "must differ from 'ethercat.local_port'");
+    return true;
+  }
+  for (const char* udp_only : {"local_port", "peer_port"})
+    if (r.has(udp_only)) return r.fail(r.quoted(udp_only), "is not used with carrier \"raw\" (remove it)");
   if (!r.interface_name("interface", e.interface, true)) return false;
   std::string mac;
   if (!r.text("peer_mac", mac, true)) return false;

@@ -38,10 +38,14 @@ struct CanSettings {
   int first_node = 1;
 };
 
-/// CiA 402 drives over the EtherCAT-style link on a raw Ethernet interface (AF_PACKET, EtherType 0x88A4).
+/// CiA 402 drives over the EtherCAT-style link: raw Ethernet frames on an interface (AF_PACKET, EtherType
+/// 0x88A4), or the EtherCAT-over-UDP payload on the loopback (the drive simulator on this PC).
 struct EthercatSettings {
-  std::string interface;         ///< required, e.g. "eth1"
-  std::array<std::uint8_t, 6> peer_mac{};  ///< required: the drives' segment answers from this MAC
+  std::string carrier = "raw";   ///< "raw" | "udp"
+  std::string interface;         ///< raw: required, e.g. "eth1"
+  std::array<std::uint8_t, 6> peer_mac{};  ///< raw: required: the drives' segment answers from this MAC
+  int local_port = 34981;        ///< udp: this program's port on 127.0.0.1
+  int peer_port = 34980;         ///< udp: the drives' port (34980: EtherCAT over UDP)
 };
 
 struct RealTimeSettings {
