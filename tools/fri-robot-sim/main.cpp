@@ -6,6 +6,7 @@
 //
 // Sends each arm's measurement every 1 ms to the remote's port, applies the answers to the simulated
 // plant, prints the per-arm state, quality and counters once a second and a summary at the end.
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <cstring>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
@@ -40,6 +42,19 @@ void usage() {
                "                     [--reorder R] [--delay R:CYCLES] [--corrupt R] [--truncate R] [--arms MASK]\n"
                "                     [--seed N]\n"
                "  R: a rate in [0, 1]; --seconds S > 0 (default 60); --arms 1, 2 or 3 (bit 0 = arm 1)\n");
+}
+
+/// Every on-time answer's round trip (the KRC's send to the answer's arrival), both arms; preallocated.
+struct RoundTrips {
+  std::vector<double> s;
+};
+void record_round_trip(void* user, std::size_t, double latency_s) {
+  auto* r = static_cast<RoundTrips*>(user);
+  if (r->s.size() < r->s.capacity()) r->s.push_back(latency_s);
+}
+double percentile(const std::vector<double>& sorted, double p) {
+  if (sorted.empty()) return 0.0;
+  return sorted[std::min(sorted.size() - 1, std::size_t(p * double(sorted.size() - 1) + 0.5))];
 }
 
 void print_arm(const KrcEmulator& krc, std::size_t a) {
@@ -142,6 +157,9 @@ int main(int argc, char** argv) {
               udp.remote_address, unsigned(udp.remote_port[0]), unsigned(udp.remote_port[1]), cfg.cycle_s * 1e3,
               seconds);
   const std::uint64_t total = std::uint64_t(seconds / cfg.cycle_s);
+  RoundTrips trips;
+  trips.s.reserve(std::size_t(2 * total + 16));
+  krc->set_latency_sink(&record_round_trip, &trips);
   const std::uint64_t chunk = std::uint64_t(1.0 / cfg.cycle_s);
   for (std::uint64_t done = 0; done < total && !g_stop;) {
     const std::uint64_t n = total - done < chunk ? total - done : chunk;
@@ -158,5 +176,10 @@ int main(int argc, char** argv) {
   std::printf("fri-robot-sim: %llu cycles, %llu overruns, max tick lateness %.3f ms\n",
               (unsigned long long)driver.stats().cycles, (unsigned long long)driver.stats().overruns,
               driver.stats().max_tick_lateness_s * 1e3);
+  std::sort(trips.s.begin(), trips.s.end());
+  std::printf("fri-robot-sim: round trip of the %zu on-time answers: median %.0f us, p99 %.0f us, p99.9 %.0f us, "
+              "max %.0f us\n",
+              trips.s.size(), 1e6 * percentile(trips.s, 0.5), 1e6 * percentile(trips.s, 0.99),
+              1e6 * percentile(trips.s, 0.999), trips.s.empty() ? 0.0 : 1e6 * trips.s.back());
   return 0;
 }
