@@ -125,5 +125,6 @@ done
 [ $rc -eq 0 ] || fail "the lost-link run exited with $rc"
 grep -q '^ok status: faulted.*fault: an arm stopped' "$dir/run6.log" || fail "the lost link did not fault the controller"
 grep -q '^ok clear$' "$dir/run6.log" || fail "clear was not accepted after the link came back"
-grep -q '^ok status: ready' "$dir/run6.log" || fail "not ready with its skill after clear"
+grep -q '^ok status: ready.*arms commanding/commanding' "$dir/run6.log" ||
+  fail "not ready with its skill and both arms commanding again 2 s after clear"
 echo "coop_run_end_to_end: PASS"

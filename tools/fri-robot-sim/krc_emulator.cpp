@@ -101,7 +101,6 @@ void KrcEmulator::on_command(std::size_t a, const std::uint8_t* data, std::size_
   arm.request = (c.krl.bool_data & kKrlBoolStartRequest) != 0;
   if (arm.request) {
     arm.request_seen = true;
-    arm.stopped_by_remote = false;
   }
 }
 
@@ -157,7 +156,7 @@ void KrcEmulator::update_state(std::size_t a) noexcept {
   const Vec7 q = plant_->state().q.segment<7>(Eigen::Index(7 * a));
   if (arm.state == FriState::kMonitor) {
     if (int(arm.quality) >= int(config_.start_quality) &&
-        ((config_.auto_start && !arm.stopped_by_remote) || arm.request)) {
+        ((config_.auto_start && !arm.stopped_once) || arm.request)) {
       if (++arm.start_count >= config_.start_delay_cycles) {
         arm.state = FriState::kCommand;  // friStart()
         ++arm.stats.starts;
@@ -175,7 +174,7 @@ void KrcEmulator::update_state(std::size_t a) noexcept {
     const bool request_cleared = !arm.request && (!config_.auto_start || arm.request_seen);
     if (int(arm.quality) < int(FriQuality::kBad) || request_cleared) {
       arm.state = FriState::kMonitor;  // friStop(): the KRC holds the arm where it is
-      arm.stopped_by_remote = request_cleared;  // auto_start waits for a new request then
+      arm.stopped_once = true;  // from now on friStart needs the remote's request (auto_start is the first start)
       arm.request_seen = false;
       arm.q_latch = q;
       ++arm.stats.stops;

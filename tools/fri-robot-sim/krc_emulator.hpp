@@ -56,8 +56,9 @@ struct KrcQualityLimits {
 
 struct KrcEmulatorConfig {
   double cycle_s = 0.001;                  ///< friOpen(1)
-  /// friStart on quality alone (no request bit needed); a remote that set the request and cleared it still
-  /// gets friStop, and no new friStart until it sets the request again
+  /// The first friStart on quality alone (no request bit needed); a remote that set the request and cleared it
+  /// still gets friStop, and after any friStop (the remote's or a quality drop) friStart needs the request, as
+  /// the KRL program in docs/fri.md does it
   bool auto_start = false;
   FriQuality start_quality = FriQuality::kPerfect;
   std::uint32_t start_delay_cycles = 5;    ///< friStart takes this long
@@ -151,7 +152,7 @@ class KrcEmulator {
     FriCommand active{};              // applied in COMMAND
     bool request = false;             // remote's start request (KRL bool bit 0)
     bool request_seen = false;        // set since the last friStart (a cleared request then means friStop)
-    bool stopped_by_remote = false;   // the last friStop came from a cleared request: no auto_start until set
+    bool stopped_once = false;        // a friStop happened: auto_start no longer applies
     std::uint16_t last_cmd_seq = 0;
     std::uint32_t start_count = 0;
     Vec7 q_latch = Vec7::Zero();
