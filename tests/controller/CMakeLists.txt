@@ -19,10 +19,11 @@ if(NOT COOP_SANITIZERS AND NOT COOP_BOARD)
     target_include_directories(coop_core_tsan PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
     target_link_libraries(coop_core_tsan PUBLIC Eigen3::Eigen)
     coop_apply_core_rules(coop_core_tsan)
-    target_compile_options(coop_core_tsan PRIVATE -fsanitize=thread -g)
+    # -O1 -g1: what ThreadSanitizer needs (optimised code, line tables for its reports) at half the compile time
+    target_compile_options(coop_core_tsan PRIVATE -fsanitize=thread -O1 -g1)
     add_executable(coop_test_learning_handoff_tsan test_learning_handoff.cpp)
     target_link_libraries(coop_test_learning_handoff_tsan PRIVATE coop_core_tsan coop_test_main Threads::Threads)
-    target_compile_options(coop_test_learning_handoff_tsan PRIVATE -fsanitize=thread -g -Wall -Wextra)
+    target_compile_options(coop_test_learning_handoff_tsan PRIVATE -fsanitize=thread -O1 -g1 -Wall -Wextra)
     target_link_options(coop_test_learning_handoff_tsan PRIVATE -fsanitize=thread)
     add_test(NAME coop_test_learning_handoff_tsan COMMAND coop_test_learning_handoff_tsan -c)
     set_tests_properties(coop_test_learning_handoff_tsan PROPERTIES TIMEOUT 900

@@ -175,11 +175,16 @@ TEST(ExperimentTransports, OverCanFdTheScenarioMatchesTheInProcessRun) {
   check_fieldbus_counters(r);
 }
 
+// The sanitizer build runs the scenario over FRI, CAN FD and EtherCAT-style UDP. Classic CAN and raw Ethernet
+// differ from those in the PDO codec and the carrier only, which it runs end to end in tests/fieldbus
+// (FieldbusEndToEnd) and fuzzes (tools/fuzz-fieldbus); the optimised build runs all of them here.
+#ifndef COOP_EXPERIMENT_SHORT
 TEST(ExperimentTransports, OverClassicCanTheScenarioMatchesTheInProcessRun) {
   ExperimentResult r;
   CHECK(check_against_reference("can-classic", r));
   check_fieldbus_counters(r);
 }
+#endif
 
 TEST(ExperimentTransports, OverEthercatUdpTheScenarioMatchesTheInProcessRun) {
   ExperimentResult r;
@@ -187,7 +192,9 @@ TEST(ExperimentTransports, OverEthercatUdpTheScenarioMatchesTheInProcessRun) {
   check_fieldbus_counters(r);
 }
 
+#ifndef COOP_EXPERIMENT_SHORT
 TEST(ExperimentTransports, OverRawEthernetWherePermitted) {
   ExperimentResult r;
   if (check_against_reference("ethercat-raw", r)) check_fieldbus_counters(r);
 }
+#endif

@@ -6,7 +6,10 @@ target_include_directories(coop_run_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coop_run_config PUBLIC coop::core nlohmann_json::nlohmann_json)
 target_compile_options(coop_run_config PRIVATE -Wall -Wextra -Wshadow -Werror)
 
-if(TARGET coop_hal_fri_posix AND TARGET coop_hal_posix AND TARGET coop_hal_can_posix AND TARGET coop_hal_ethercat_posix)
+# The program: not in the sanitizer build, whose tests do not run it (its end-to-end tests are real-time runs of
+# the optimised build); its configuration library above is tested there.
+if(TARGET coop_hal_fri_posix AND TARGET coop_hal_posix AND TARGET coop_hal_can_posix AND TARGET coop_hal_ethercat_posix
+   AND NOT COOP_SANITIZERS)
   add_executable(coop-run main.cpp)
   target_link_libraries(coop-run PRIVATE coop_run_config coop::hal_posix coop::hal_fri_posix coop::hal_can_posix
                         coop::hal_ethercat_posix coop_tools_cli coop_run_log)
