@@ -20,11 +20,14 @@ if(TARGET coop-run AND TARGET fri-robot-sim AND NOT CMAKE_BUILD_TYPE STREQUAL "D
   add_test(NAME coop_run_end_to_end
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_end_to_end.sh $<TARGET_FILE:fri-robot-sim> $<TARGET_FILE:coop-run>)
   # RUN_SERIAL: two real-time processes on a 2-core machine, nothing else beside them
-  set_tests_properties(coop_run_end_to_end PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE LABELS "coop-run;realtime")
+  # exit 77: skipped, with the numbers, when the machine did not run in real time (the script says when)
+  set_tests_properties(coop_run_end_to_end PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+                       LABELS "coop-run;realtime")
 endif()
 if(TARGET coop-run AND TARGET coop-cia402-drive-sim AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   add_test(NAME coop_run_cia402_end_to_end
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_cia402_end_to_end.sh $<TARGET_FILE:coop-cia402-drive-sim>
             $<TARGET_FILE:coop-run>)
-  set_tests_properties(coop_run_cia402_end_to_end PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS "coop-run;realtime")
+  set_tests_properties(coop_run_cia402_end_to_end PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+                       LABELS "coop-run;realtime")
 endif()

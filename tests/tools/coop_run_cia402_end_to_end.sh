@@ -32,10 +32,19 @@ run_first() {
   rc=$?
   kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
 }
+# coop-run paces this loop itself: an attempt in which its own loop overran (the CPU taken away) was not a
+# real-time run. When every attempt faulted and overran, the test is skipped (exit 77) with the numbers.
+loop_overran() { local n; n=$(sed -n 's/^coop-run: [0-9]* cycles, \([0-9]*\) overruns.*/\1/p' "$1"); [ "${n:-0}" -gt 0 ]; }
 for attempt in 1 2 3; do
   run_first
   sed '/^ok quit$/q' "$dir/run1.log" | grep -q -- '-> faulted' || break  # (after quit: the drives' stop)
-  echo "coop_run_cia402_end_to_end: attempt $attempt: the link faulted"
+  echo "coop_run_cia402_end_to_end: attempt $attempt: the link faulted ($(grep '^coop-run: [0-9]* cycles' "$dir/run1.log"))"
+  loop_overran "$dir/run1.log" || break  # a fault on a real-time run: the checks below judge it
+  if [ $attempt -eq 3 ]; then
+    echo "coop_run_cia402_end_to_end: SKIPPED: every attempt lost the link while coop-run's own loop overran:"
+    echo "  this machine did not run in real time"
+    exit 77
+  fi
 done
 [ $rc -eq 0 ] || fail "first run exited with $rc"
 grep -q 'arm 1 monitoring -> commanding$' "$dir/run1.log" || fail "the drives were not brought up"

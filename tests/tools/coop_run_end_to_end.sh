@@ -16,6 +16,22 @@ cat > "$dir/cfg.json" <<JSON
  "controller": {"stiffness_mode": "force"},
  "log_dir": "$dir/runs"}
 JSON
+# The emulator stands for the KRC, a real-time controller. A run in which it missed its own 1 ms deadlines
+# more than 20 times, or woke up more than 2 ms late once (its "N overruns, max tick lateness X ms" line), was not
+# a real-time run: when every attempt of a step faulted that way, the machine did not give the test its premise,
+# and the test is skipped (exit 77) with the numbers, never passed. A faulted attempt on a real-time run fails.
+emulator_overran() {
+  local line n late
+  line=$(grep 'overruns, max tick lateness' "$1" | tail -n 1)
+  n=$(sed -n 's/.* \([0-9]*\) overruns,.*/\1/p' <<<"$line")
+  late=$(sed -n 's/.*max tick lateness \([0-9.]*\) ms.*/\1/p' <<<"$line")
+  [ "${n:-0}" -gt 20 ] || awk -v l="${late:-0}" 'BEGIN { exit !(l > 2.0) }'
+}
+machine_not_real_time() {  # step, sim log
+  echo "coop_run_end_to_end: SKIPPED: $1: every attempt lost the FRI link while the emulated KRC missed its own"
+  echo "  deadlines ($(grep -m1 'max tick lateness' "$2")): this machine did not run in real time"
+  exit 77
+}
 start_sim() {  # seconds, log number, extra options
   "$sim" --remote 127.0.0.1 --port1 $p1 --port2 $p2 --seconds "$1" --auto-start --plant model "${@:3}" > "$dir/sim$2.log" 2>&1 &
   sim_pid=$!
@@ -40,6 +56,8 @@ for attempt in 1 2 3; do
   grep -q -- '-> fault$' "$dir/run1.log" || break
   echo "coop_run_end_to_end: attempt $attempt: the FRI link faulted ($(grep -m1 'max tick lateness' "$dir/sim1.log"))"
   grep -m3 -- '-> fault$\|-> monitoring$' "$dir/run1.log"
+  emulator_overran "$dir/sim1.log" || break  # a fault on a real-time run: the checks below judge it
+  [ $attempt -lt 3 ] || machine_not_real_time "the first run" "$dir/sim1.log"
 done
 [ $rc -eq 0 ] || fail "first run exited with $rc"
 grep -q '^ok demonstrate$' "$dir/run1.log" || fail "demonstrate not accepted"
@@ -67,6 +85,8 @@ for attempt in 1 2 3; do
   run_second
   grep -q -- '-> fault$' "$dir/run2.log" || break
   echo "coop_run_end_to_end: restart attempt $attempt: the FRI link faulted ($(grep -m1 'max tick lateness' "$dir/sim2.log"))"
+  emulator_overran "$dir/sim2.log" || break
+  [ $attempt -lt 3 ] || machine_not_real_time "the restart" "$dir/sim2.log"
 done
 [ $rc -eq 0 ] || fail "second run exited with $rc"
 grep -q "skill $dir/skill.coop loaded" "$dir/run2.log" || fail "the skill was not loaded"
@@ -121,6 +141,8 @@ for attempt in 1 2 3; do
   run_sixth
   [ "$(grep -c -- '-> faulted' "$dir/run6.log")" -le 1 ] && break
   echo "coop_run_end_to_end: lost-link attempt $attempt: a second fault ($(grep -m1 'max tick lateness' "$dir/sim6.log"))"
+  emulator_overran "$dir/sim6.log" || break
+  [ $attempt -lt 3 ] || machine_not_real_time "the lost link" "$dir/sim6.log"
 done
 [ $rc -eq 0 ] || fail "the lost-link run exited with $rc"
 grep -q '^ok status: faulted.*fault: an arm stopped' "$dir/run6.log" || fail "the lost link did not fault the controller"
