@@ -72,13 +72,17 @@ LoopStats RealTimeLoop::stats() const noexcept {
   return s;
 }
 
+void RealTimeLoop::push_answer(const LoopAnswer& a) noexcept {
+  if (!answers_.try_push(a)) dropped_answers_.fetch_add(1, std::memory_order_relaxed);  // the loop never waits
+}
+
 void RealTimeLoop::advance_clear(std::uint64_t cycle) noexcept {
   if (!clear_pending_ || reenable_after_write_) return;
   const Status s = controller_.clear_fault();
   if (s == Status::kNotReady && cycle < clear_deadline_) return;  // the port's arms still read as stopped
   clear_answer_.status = s;
   clear_pending_ = false;
-  if (!answers_.try_push(clear_answer_)) dropped_answers_.fetch_add(1, std::memory_order_relaxed);
+  push_answer(clear_answer_);
 }
 
 void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
@@ -128,7 +132,7 @@ void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
         if (ok(a.status)) *snapshot_ = controller_.skill();  // a copy into storage made before the loop ran
         break;
     }
-    if (!answers_.try_push(a)) dropped_answers_.fetch_add(1, std::memory_order_relaxed);
+    push_answer(a);
   }
 }
 
@@ -161,7 +165,7 @@ void RealTimeLoop::run_loop() noexcept {
       if (ok(stopped) || cycle >= stop_deadline_) {
         stop_answer_.status = stopped;
         stop_pending_ = false;
-        if (!answers_.try_push(stop_answer_)) dropped_answers_.fetch_add(1, std::memory_order_relaxed);
+        push_answer(stop_answer_);
       }
     }
     const std::int64_t work = coop::posix::monotonic_ns() - t0;

@@ -20,23 +20,11 @@
 #include "../../tests/support/hold_law.hpp"
 #include "krc_emulator.hpp"
 #include "krc_udp.hpp"
+#include "round_trips.hpp"
 
 using namespace coop;
 
-namespace {
-struct Samples {
-  std::vector<double> v;
-};
-void sink(void* user, std::size_t, double latency_s) {
-  auto* s = static_cast<Samples*>(user);
-  if (s->v.size() < s->v.capacity()) s->v.push_back(latency_s);
-}
-double pct(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) return 0.0;
-  const std::size_t i = std::min(sorted.size() - 1, std::size_t(p * double(sorted.size() - 1) + 0.5));
-  return sorted[i];
-}
-}  // namespace
+using fri_sim::percentile;
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 60.0;
@@ -49,9 +37,9 @@ int main(int argc, char** argv) {
   Vec14 q0;
   q0 << scene.model.q_home[0], scene.model.q_home[1];
   if (!ok(krc->reset(q0))) return 1;
-  Samples samples;
-  samples.v.reserve(std::size_t(2 * cycles + 16));
-  krc->set_latency_sink(&sink, &samples);
+  fri_sim::RoundTrips samples;
+  samples.s.reserve(std::size_t(2 * cycles + 16));
+  krc->set_latency_sink(&fri_sim::record_round_trip, &samples);
 
   hal::fri::FriUdpConfig uc;
   for (auto& a : uc.arm) {
@@ -87,13 +75,13 @@ int main(int argc, char** argv) {
     (void)port.write(c);
   }
   krc_thread.join();
-  std::vector<double> v = samples.v;
+  std::vector<double> v = samples.s;
   std::sort(v.begin(), v.end());
   std::printf("fri-latency: %.0f s at 1 kHz on loopback, SCHED_FIFO remote %s, KRC %s\n", seconds, rt ? "yes" : "no",
               krc_rt.load() ? "yes" : "no");
   std::printf("  round trip (KRC send -> answer at KRC), %zu answers: median %.1f us, p99 %.1f us, p99.9 %.1f us, "
               "max %.1f us\n",
-              v.size(), 1e6 * pct(v, 0.5), 1e6 * pct(v, 0.99), 1e6 * pct(v, 0.999), v.empty() ? 0.0 : 1e6 * v.back());
+              v.size(), 1e6 * percentile(v, 0.5), 1e6 * percentile(v, 0.99), 1e6 * percentile(v, 0.999), v.empty() ? 0.0 : 1e6 * v.back());
   for (std::size_t a = 0; a < 2; ++a) {
     const auto& k = krc->stats(a);
     std::printf("  arm %zu: sent %llu, answered on time %llu, missing %llu, late %llu\n", a + 1,

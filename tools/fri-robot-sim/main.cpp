@@ -6,7 +6,6 @@
 //
 // Sends each arm's measurement every 1 ms to the remote's port, applies the answers to the simulated
 // plant, prints the per-arm state, quality and counters once a second and a summary at the end.
-#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdint>
@@ -15,7 +14,6 @@
 #include <cstring>
 #include <memory>
 #include <thread>
-#include <vector>
 
 #include "coop/hal/sim/model_plant.hpp"
 #include "coop/hal/sim/scene.hpp"
@@ -25,6 +23,7 @@
 #include "coop/tools/cli.hpp"
 #include "krc_emulator.hpp"
 #include "krc_udp.hpp"
+#include "round_trips.hpp"
 
 using namespace coop;
 using namespace coop::fri_sim;
@@ -42,19 +41,6 @@ void usage() {
                "                     [--reorder R] [--delay R:CYCLES] [--corrupt R] [--truncate R] [--arms MASK]\n"
                "                     [--seed N]\n"
                "  R: a rate in [0, 1]; --seconds S > 0 (default 60); --arms 1, 2 or 3 (bit 0 = arm 1)\n");
-}
-
-/// Every on-time answer's round trip (the KRC's send to the answer's arrival), both arms; preallocated.
-struct RoundTrips {
-  std::vector<double> s;
-};
-void record_round_trip(void* user, std::size_t, double latency_s) {
-  auto* r = static_cast<RoundTrips*>(user);
-  if (r->s.size() < r->s.capacity()) r->s.push_back(latency_s);
-}
-double percentile(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) return 0.0;
-  return sorted[std::min(sorted.size() - 1, std::size_t(p * double(sorted.size() - 1) + 0.5))];
 }
 
 void print_arm(const KrcEmulator& krc, std::size_t a) {

@@ -141,6 +141,7 @@ class RealTimeLoop {
   void run_learning() noexcept;
   void apply_commands(std::uint64_t cycle) noexcept;
   void advance_clear(std::uint64_t cycle) noexcept;
+  void push_answer(const LoopAnswer& a) noexcept;
 
   RobotPort& port_;
   Controller& controller_;
