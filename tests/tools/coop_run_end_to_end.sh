@@ -32,6 +32,20 @@ machine_not_real_time() {  # step, sim log
   echo "  deadlines ($(grep -m1 'max tick lateness' "$2")): this machine did not run in real time"
   exit 77
 }
+# repeat_on_link_fault STEP RUN RUN_LOG SIM_LOG FAULTED: RUN (a function) again while FAULTED (a function) says
+# the link faulted, at most three attempts, each reported; a fault on a run that kept real time ends the
+# repetition (the checks after it judge the run), three faults that did not keep real time skip the test.
+repeat_on_link_fault() {
+  local step="$1" run_step="$2" run_log="$3" sim_log="$4" faulted="$5" attempt
+  for attempt in 1 2 3; do
+    "$run_step"
+    "$faulted" || return 0
+    echo "coop_run_end_to_end: $step attempt $attempt: the FRI link faulted ($(grep -m1 'max tick lateness' "$sim_log"))"
+    grep -m3 -- '-> fault$\|-> monitoring$' "$run_log"
+    emulator_overran "$sim_log" || return 0
+    [ $attempt -lt 3 ] || machine_not_real_time "$step" "$sim_log"
+  done
+}
 start_sim() {  # seconds, log number, extra options
   "$sim" --remote 127.0.0.1 --port1 $p1 --port2 $p2 --seconds "$1" --auto-start --plant model "${@:3}" > "$dir/sim$2.log" 2>&1 &
   sim_pid=$!
@@ -51,14 +65,8 @@ run_first() {
   rc=$?
   kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
 }
-for attempt in 1 2 3; do
-  run_first
-  grep -q -- '-> fault$' "$dir/run1.log" || break
-  echo "coop_run_end_to_end: attempt $attempt: the FRI link faulted ($(grep -m1 'max tick lateness' "$dir/sim1.log"))"
-  grep -m3 -- '-> fault$\|-> monitoring$' "$dir/run1.log"
-  emulator_overran "$dir/sim1.log" || break  # a fault on a real-time run: the checks below judge it
-  [ $attempt -lt 3 ] || machine_not_real_time "the first run" "$dir/sim1.log"
-done
+first_faulted() { grep -q -- '-> fault$' "$dir/run1.log"; }
+repeat_on_link_fault "the first run" run_first "$dir/run1.log" "$dir/sim1.log" first_faulted
 [ $rc -eq 0 ] || fail "first run exited with $rc"
 grep -q '^ok demonstrate$' "$dir/run1.log" || fail "demonstrate not accepted"
 grep -q '^ok stop$' "$dir/run1.log" || fail "stop not accepted"
@@ -81,13 +89,8 @@ run_second() {
   rc=$?
   kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
 }
-for attempt in 1 2 3; do
-  run_second
-  grep -q -- '-> fault$' "$dir/run2.log" || break
-  echo "coop_run_end_to_end: restart attempt $attempt: the FRI link faulted ($(grep -m1 'max tick lateness' "$dir/sim2.log"))"
-  emulator_overran "$dir/sim2.log" || break
-  [ $attempt -lt 3 ] || machine_not_real_time "the restart" "$dir/sim2.log"
-done
+second_faulted() { grep -q -- '-> fault$' "$dir/run2.log"; }
+repeat_on_link_fault "the restart" run_second "$dir/run2.log" "$dir/sim2.log" second_faulted
 [ $rc -eq 0 ] || fail "second run exited with $rc"
 grep -q "skill $dir/skill.coop loaded" "$dir/run2.log" || fail "the skill was not loaded"
 grep -q '^ok status: ready' "$dir/run2.log" || fail "not ready with the loaded skill"
@@ -137,13 +140,8 @@ run_sixth() {
   rc=$?
   kill $sim_pid 2>/dev/null; wait $sim_pid 2>/dev/null
 }
-for attempt in 1 2 3; do
-  run_sixth
-  [ "$(grep -c -- '-> faulted' "$dir/run6.log")" -le 1 ] && break
-  echo "coop_run_end_to_end: lost-link attempt $attempt: a second fault ($(grep -m1 'max tick lateness' "$dir/sim6.log"))"
-  emulator_overran "$dir/sim6.log" || break
-  [ $attempt -lt 3 ] || machine_not_real_time "the lost link" "$dir/sim6.log"
-done
+sixth_faulted_twice() { [ "$(grep -c -- '-> faulted' "$dir/run6.log")" -gt 1 ]; }  # the burst's fault and another
+repeat_on_link_fault "the lost link" run_sixth "$dir/run6.log" "$dir/sim6.log" sixth_faulted_twice
 [ $rc -eq 0 ] || fail "the lost-link run exited with $rc"
 grep -q '^ok status: faulted.*fault: an arm stopped' "$dir/run6.log" || fail "the lost link did not fault the controller"
 grep -q '^ok clear$' "$dir/run6.log" || fail "clear was not accepted after the link came back"
