@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -122,4 +123,35 @@ TEST(ControlSocket, ADirectoryOthersCanWriteOrSomethingElseAtThePathIsRefused) {
   CHECK(s.open(file, why));
   const int c = connect_to(file);  // the new socket listens there
   ::close(c);
+}
+
+TEST(ControlSocket, TheClientGetsEachAnswerAndSaysWhenTheProgramIsGoneOrSilent) {
+  TempDir d("coop-ctl");
+  const std::string path = d.path + "/control.sock";
+  coop::posix::ControlClient client;
+  std::string why, answer;
+  CHECK(!client.connect(path, why));  // nobody listens yet
+  CHECK(why.find("connect") != std::string::npos);
+  ControlSocket s;
+  CHECK(s.open(path, why));
+  CHECK(client.connect(path, why));
+  std::thread server([&] {
+    for (int answered = 0; answered < 2;) {
+      ControlLine l;
+      if (!s.poll(l, 10)) continue;
+      if (l.text == "status") s.answer(l.client, "ok status: ready");
+      if (l.text == "save") s.answer(l.client, "ok save x");
+      ++answered;  // "silent" gets no answer
+    }
+  });
+  CHECK(client.ask("status", answer, 1000, why));
+  STRCMP_EQUAL("ok status: ready", answer.c_str());
+  CHECK(!client.ask("silent", answer, 100, why));  // no answer in time: the connection is closed
+  CHECK(why.find("no answer to 'silent'") != std::string::npos);
+  CHECK(!client.connected());
+  server.join();
+  CHECK(client.connect(path, why));
+  s.close();  // the program has gone
+  CHECK(!client.ask("save", answer, 500, why));
+  CHECK(!client.connected());
 }

@@ -31,3 +31,17 @@ if(TARGET coop-run AND TARGET coop-cia402-drive-sim AND NOT CMAKE_BUILD_TYPE STR
   set_tests_properties(coop_run_cia402_end_to_end PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
                        LABELS "coop-run;realtime")
 endif()
+# A scripted session (tools/scripted-session): coop-run driven by the emulator's operator, the emulator's plant
+# guided by the scenario's person, compared with coop-sim's in-process run (docs/deployment-config.md).
+find_package(nlohmann_json 3 QUIET)
+if(TARGET coop-run AND TARGET fri-robot-sim AND TARGET coop-sim AND TARGET coop_scripted_session AND
+   NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_executable(compare_with_coop_sim compare_with_coop_sim.cpp)
+  target_link_libraries(compare_with_coop_sim PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_options(compare_with_coop_sim PRIVATE -Wall -Wextra -Werror)
+  add_test(NAME coop_run_session_end_to_end
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_session_end_to_end.sh $<TARGET_FILE:fri-robot-sim>
+            $<TARGET_FILE:coop-run> $<TARGET_FILE:coop-sim> $<TARGET_FILE:compare_with_coop_sim>)
+  set_tests_properties(coop_run_session_end_to_end PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+                       LABELS "coop-run;realtime")
+endif()

@@ -301,10 +301,7 @@ struct Rig {
   std::string error;
 };
 
-Vec3 hole_position(const Rig& r) {
-  const auto& ps = r.plant->state();
-  return ps.plate_b.R * r.scene.plate.hole_center_plate + ps.plate_b.p;
-}
+Vec3 hole_position(const Rig& r) { return hole_position_b(r.plant->state(), r.scene); }
 
 double horizontal_distance_to_rod(const Vec3& p, const Vec3& rod_base) {
   return std::hypot(p.x() - rod_base.x(), p.y() - rod_base.y());
@@ -494,48 +491,6 @@ class Recorder {
   double max_e_rp_ = 0, max_e_rq_deg_ = 0;
   double min_margin_deg_ = INFINITY;
 };
-
-ControllerParams controller_params(const Scenario& sc) {
-  ControllerParams p;
-  p.zeta = sc.zeta;
-  p.gains.K_rp = Vec3::Constant(sc.K_rp);
-  p.gains.D_rp = Vec3::Constant(2.0 * std::sqrt(sc.K_rp));
-  p.gains.K_aq = Vec3::Constant(sc.K_aq);
-  p.gains.D_aq = Vec3::Constant(2.0 * std::sqrt(sc.K_aq));
-  p.gains.K_rq = Vec3::Constant(sc.K_rq);
-  p.gains.D_rq = Vec3::Constant(2.0 * std::sqrt(sc.K_rq));
-  p.stiffness.v0 = sc.v0;
-  p.stiffness.k_ao = sc.k_ao;
-  p.stiffness.eps = sc.eps;
-  p.stiffness.gamma1 = sc.gamma1;
-  p.stiffness.gamma2 = sc.gamma2;
-  p.stiffness.gamma3 = sc.gamma3;
-  p.speed.lambda = sc.lambda;
-  p.joint_limits.gain = sc.joint_limit_gain;
-  p.joint_limits.zone_rad = sc.joint_limit_zone_rad;
-  p.control.mode = sc.stiffness_mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
-  p.stiffness.across_form = sc.across_path_form == "path-frame" ? AcrossPathForm::kPathFrame : AcrossPathForm::kPrincipal;
-  p.control.force_damping = sc.force_damping == "gains" ? ForceModeDamping::kGains : ForceModeDamping::kInertia;
-  p.control.damping_ratio = sc.damping_ratio;
-  // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
-  p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;
-  p.stiffness.k_az = sc.K_ap_initial;
-  return p;
-}
-
-CoWorkerConfig coworker_config(const Scenario& sc, const SceneParams& scene, const Vec3& hole_start) {
-  CoWorkerConfig cfg = hal::sim::default_coworker(scene, hole_start);
-  cfg.seed = sc.seed;
-  cfg.preferred_duration_s = sc.preferred_duration_s;
-  cfg.demo_slowness = sc.demo_slowness;
-  cfg.stiffness_Npm = sc.coworker_stiffness_Npm;
-  cfg.damping_Nspm = sc.coworker_damping_Nspm;
-  cfg.max_force_N = sc.coworker_max_force_N;
-  cfg.sloppy = sc.sloppy;
-  cfg.placement = sc.coworker_placement;
-  if (sc.coworker_grip == "centre") cfg.grip_point_plate = Vec3::Zero();
-  return cfg;
-}
 
 bool make_plant(Rig& r, const Scenario& sc) {
   if (sc.plant == "mujoco") {
@@ -777,6 +732,58 @@ bool sloppy_run(Rig& r, const Scenario& sc, const Skill& skill, const Vec3& hole
 
 }  // namespace
 
+ControllerParams controller_params(const Scenario& sc) {
+  ControllerParams p;
+  p.zeta = sc.zeta;
+  p.gains.K_rp = Vec3::Constant(sc.K_rp);
+  p.gains.D_rp = Vec3::Constant(2.0 * std::sqrt(sc.K_rp));
+  p.gains.K_aq = Vec3::Constant(sc.K_aq);
+  p.gains.D_aq = Vec3::Constant(2.0 * std::sqrt(sc.K_aq));
+  p.gains.K_rq = Vec3::Constant(sc.K_rq);
+  p.gains.D_rq = Vec3::Constant(2.0 * std::sqrt(sc.K_rq));
+  p.stiffness.v0 = sc.v0;
+  p.stiffness.k_ao = sc.k_ao;
+  p.stiffness.eps = sc.eps;
+  p.stiffness.gamma1 = sc.gamma1;
+  p.stiffness.gamma2 = sc.gamma2;
+  p.stiffness.gamma3 = sc.gamma3;
+  p.speed.lambda = sc.lambda;
+  p.joint_limits.gain = sc.joint_limit_gain;
+  p.joint_limits.zone_rad = sc.joint_limit_zone_rad;
+  p.control.mode = sc.stiffness_mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
+  p.stiffness.across_form = sc.across_path_form == "path-frame" ? AcrossPathForm::kPathFrame : AcrossPathForm::kPrincipal;
+  p.control.force_damping = sc.force_damping == "gains" ? ForceModeDamping::kGains : ForceModeDamping::kInertia;
+  p.control.damping_ratio = sc.damping_ratio;
+  // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
+  p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;
+  p.stiffness.k_az = sc.K_ap_initial;
+  return p;
+}
+
+CoWorkerConfig coworker_config(const Scenario& sc, const SceneParams& scene, const Vec3& hole_start) {
+  CoWorkerConfig cfg = hal::sim::default_coworker(scene, hole_start);
+  cfg.seed = sc.seed;
+  cfg.preferred_duration_s = sc.preferred_duration_s;
+  cfg.demo_slowness = sc.demo_slowness;
+  cfg.stiffness_Npm = sc.coworker_stiffness_Npm;
+  cfg.damping_Nspm = sc.coworker_damping_Nspm;
+  cfg.max_force_N = sc.coworker_max_force_N;
+  cfg.sloppy = sc.sloppy;
+  cfg.placement = sc.coworker_placement;
+  if (sc.coworker_grip == "centre") cfg.grip_point_plate = Vec3::Zero();
+  return cfg;
+}
+
+hal::sim::SceneParams scene_params(const Scenario& sc) {
+  SceneParams scene = hal::sim::default_scene();
+  scene.extras.friction_scale = sc.friction_scale;
+  return scene;
+}
+
+Vec3 hole_position_b(const hal::sim::PlantState& state, const SceneParams& scene) {
+  return state.plate_b.R * scene.plate.hole_center_plate + state.plate_b.p;
+}
+
 bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::function<void(const std::string&)>& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto say = [&](const std::string& s) {
@@ -785,8 +792,7 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
   result = ExperimentResult{};
   auto rig = std::make_unique<Rig>();
   Rig& r = *rig;
-  r.scene = hal::sim::default_scene();
-  r.scene.extras.friction_scale = sc.friction_scale;
+  r.scene = scene_params(sc);
   r.rod_base = r.scene.rod.base_b;
   if (sc.write_files) {
     std::error_code ec;

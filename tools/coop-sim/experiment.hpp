@@ -19,6 +19,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coop/controller/controller_params.hpp"
+#include "coop/hal/sim/coworker.hpp"
+#include "coop/hal/sim/plant.hpp"
+#include "coop/hal/sim/scene.hpp"
 #include "coop/tools/run_log.hpp"
 
 namespace coop::experiment {
@@ -96,6 +100,16 @@ struct Scenario {
 /// why and `scenario` is unchanged.
 [[nodiscard]] bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string& error);
 [[nodiscard]] nlohmann::json scenario_to_json(const Scenario& scenario);
+
+/// What a scenario makes of the pieces: the controller's parameters, the scene (the plant's friction), the
+/// co-worker starting with the hole at hole_start_b. A separate process that simulates the robot and the person
+/// for coop-run (tools/scripted-session) builds them from the same scenario file the same way.
+[[nodiscard]] ControllerParams controller_params(const Scenario& scenario);
+[[nodiscard]] hal::sim::SceneParams scene_params(const Scenario& scenario);
+[[nodiscard]] hal::sim::CoWorkerConfig coworker_config(const Scenario& scenario, const hal::sim::SceneParams& scene,
+                                                       const Vec3& hole_start_b);
+/// The plate's hole centre [m], base frame, in the plant's state.
+[[nodiscard]] Vec3 hole_position_b(const hal::sim::PlantState& state, const hal::sim::SceneParams& scene);
 
 /// Metrics of one cooperative repetition (the fields of summary.json, docs/experiment.md).
 struct RepetitionResult {

@@ -14,6 +14,12 @@ if(TARGET coop_hal_mujoco)
   target_link_libraries(fri-robot-sim PRIVATE coop::hal_mujoco)
   target_compile_definitions(fri-robot-sim PRIVATE COOP_FRI_SIM_MUJOCO)
 endif()
+# Scripted sessions (tools/scripted-session): the person of a coop-sim scenario on this plant, an operator who
+# drives coop-run; with coop-sim's library (nlohmann-json), which the session library builds on.
+if(TARGET coop_experiment)
+  target_link_libraries(fri-robot-sim PRIVATE coop_scripted_session)
+  target_compile_definitions(fri-robot-sim PRIVATE COOP_FRI_SIM_SESSION)
+endif()
 install(TARGETS fri-robot-sim RUNTIME DESTINATION bin)
 
 # fri-latency: loopback round-trip latency distribution at 1 kHz (docs/fri.md, "Benchmarks")

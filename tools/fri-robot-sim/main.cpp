@@ -3,16 +3,23 @@
 //   fri-robot-sim [--remote 127.0.0.1] [--port1 49938] [--port2 49939] [--seconds 60] [--plant model|mujoco]
 //                 [--auto-start] [--loss R] [--cmd-loss R] [--burst START:LEN] [--duplicate R]
 //                 [--reorder R] [--delay R:CYCLES] [--corrupt R] [--truncate R] [--arms MASK] [--seed N]
+//                 [--scenario FILE --session STEPS --control-socket PATH [--session-report FILE]]
 //
 // Sends each arm's measurement every 1 ms to the remote's port, applies the answers to the simulated
 // plant, prints the per-arm state, quality and counters once a second and a summary at the end.
+// With a session (coop/tools/scripted_session.hpp, docs/deployment-config.md "Scripted sessions") the person
+// of coop-sim's scenario FILE (a coop-sim scenario JSON; its plant and scene unless --plant is given) guides the
+// plate on this plant, and an operator runs STEPS through coop-run's control socket at PATH; the program ends
+// when the session has ended (exit 3 when a step failed) and writes the session's report.
 #include <atomic>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include "coop/hal/sim/model_plant.hpp"
@@ -21,6 +28,9 @@
 #include "coop/hal/sim/mujoco_plant.hpp"
 #endif
 #include "coop/tools/cli.hpp"
+#ifdef COOP_FRI_SIM_SESSION
+#include "coop/tools/scripted_session.hpp"
+#endif
 #include "krc_emulator.hpp"
 #include "krc_udp.hpp"
 #include "round_trips.hpp"
@@ -28,6 +38,9 @@
 using namespace coop;
 using namespace coop::fri_sim;
 namespace cli = coop::tools::cli;
+#ifdef COOP_FRI_SIM_SESSION
+namespace session = coop::tools::session;
+#endif
 
 namespace {
 
@@ -39,8 +52,10 @@ void usage() {
                "usage: fri-robot-sim [--remote IP] [--port1 N] [--port2 N] [--seconds S] [--plant model|mujoco]\n"
                "                     [--auto-start] [--loss R] [--cmd-loss R] [--burst START:LEN] [--duplicate R]\n"
                "                     [--reorder R] [--delay R:CYCLES] [--corrupt R] [--truncate R] [--arms MASK]\n"
-               "                     [--seed N]\n"
-               "  R: a rate in [0, 1]; --seconds S > 0 (default 60); --arms 1, 2 or 3 (bit 0 = arm 1)\n");
+               "                     [--seed N] [--scenario FILE --session STEPS --control-socket PATH\n"
+               "                     [--session-report FILE]]\n"
+               "  R: a rate in [0, 1]; --seconds S > 0 (default 60); --arms 1, 2 or 3 (bit 0 = arm 1)\n"
+               "  STEPS: demonstrate, repeat[:N], save, status, quit, separated by commas\n");
 }
 
 void print_arm(const KrcEmulator& krc, std::size_t a) {
@@ -65,7 +80,11 @@ int main(int argc, char** argv) {
   KrcUdpConfig udp;
   KrcEmulatorConfig cfg;
   double seconds = 60.0;
-  const char* plant_name = "model";
+  const char* plant_name = nullptr;
+  const char* scenario_path = nullptr;
+  const char* session_text = nullptr;
+  const char* socket_path = nullptr;
+  const char* report_path = nullptr;
   cli::Args args("fri-robot-sim", argc, argv);
   while (args.more()) {
     const std::string a = args.option();
@@ -95,6 +114,10 @@ int main(int argc, char** argv) {
     else if (a == "--truncate") good = args.real_value(cfg.faults.truncate_rate, 0, 1);
     else if (a == "--arms") good = args.unsigned_value(cfg.faults.arm_mask, 1, 3);
     else if (a == "--seed") good = args.unsigned_value(cfg.faults.seed, 0, UINT64_MAX);
+    else if (a == "--scenario") good = args.text_value(scenario_path);
+    else if (a == "--session") good = args.text_value(session_text);
+    else if (a == "--control-socket") good = args.text_value(socket_path);
+    else if (a == "--session-report") good = args.text_value(report_path);
     else {
       usage();
       return args.unknown();
@@ -104,7 +127,38 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
-  const hal::sim::SceneParams scene = hal::sim::default_scene();
+  hal::sim::SceneParams scene = hal::sim::default_scene();
+#ifdef COOP_FRI_SIM_SESSION
+  experiment::Scenario scenario;
+  std::vector<session::SessionStep> steps;
+  if ((scenario_path != nullptr) != (session_text != nullptr) || (session_text != nullptr) != (socket_path != nullptr)) {
+    std::fprintf(stderr, "fri-robot-sim: --scenario, --session and --control-socket go together\n");
+    return 2;
+  }
+  if (scenario_path != nullptr) {
+    std::ifstream in(scenario_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string why;
+    const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+    if (!in || j.is_discarded()) {
+      std::fprintf(stderr, "fri-robot-sim: %s: cannot read it as JSON\n", scenario_path);
+      return 2;
+    }
+    if (!experiment::scenario_from_json(j, scenario, why) || !session::parse_session(session_text, steps, why)) {
+      std::fprintf(stderr, "fri-robot-sim: %s\n", why.c_str());
+      return 2;
+    }
+    scene = experiment::scene_params(scenario);
+    if (plant_name == nullptr) plant_name = scenario.plant.c_str();
+  }
+#else
+  if (scenario_path != nullptr || session_text != nullptr || socket_path != nullptr) {
+    std::fprintf(stderr, "fri-robot-sim: this build has no scripted sessions (coop-sim's library is missing)\n");
+    return 2;
+  }
+#endif
+  if (plant_name == nullptr) plant_name = "model";
   std::unique_ptr<hal::sim::ModelPlant> model_plant(new hal::sim::ModelPlant);
   hal::sim::Plant* plant = nullptr;
 #ifdef COOP_FRI_SIM_MUJOCO
@@ -133,6 +187,17 @@ int main(int argc, char** argv) {
   Vec14 q0;
   q0 << scene.model.q_home[0], scene.model.q_home[1];
   if (!ok(krc->reset(q0))) return 1;
+#ifdef COOP_FRI_SIM_SESSION
+  std::unique_ptr<session::Person> person;
+  std::unique_ptr<session::Operator> operator_;
+  if (scenario_path != nullptr) {
+    person.reset(new session::Person);
+    if (!ok(person->configure(scenario, scene, experiment::controller_params(scenario).return_duration_s))) return 1;
+    krc->set_step_hook(&session::Person::hook, person.get());
+    operator_.reset(new session::Operator(*person, scenario, socket_path, steps));
+    operator_->start();  // before this thread asks for SCHED_FIFO: the operator is no real-time thread
+  }
+#endif
   if (!request_realtime(80)) std::printf("fri-robot-sim: no SCHED_FIFO (not root): timing may suffer\n");
   KrcUdpDriver driver;
   if (!ok(driver.open(udp))) {
@@ -147,7 +212,12 @@ int main(int argc, char** argv) {
   trips.s.reserve(std::size_t(2 * total + 16));
   krc->set_latency_sink(&record_round_trip, &trips);
   const std::uint64_t chunk = std::uint64_t(1.0 / cfg.cycle_s);
-  for (std::uint64_t done = 0; done < total && !g_stop;) {
+#ifdef COOP_FRI_SIM_SESSION
+  auto session_over = [&] { return operator_ && operator_->finished(); };
+#else
+  auto session_over = [] { return false; };
+#endif
+  for (std::uint64_t done = 0; done < total && !g_stop && !session_over();) {
     const std::uint64_t n = total - done < chunk ? total - done : chunk;
     if (!ok(driver.run(*krc, n, &g_stop))) {
       std::fprintf(stderr, "fri-robot-sim: the plant failed\n");
@@ -167,5 +237,18 @@ int main(int argc, char** argv) {
               "max %.0f us\n",
               trips.s.size(), 1e6 * percentile(trips.s, 0.5), 1e6 * percentile(trips.s, 0.99),
               1e6 * percentile(trips.s, 0.999), trips.s.empty() ? 0.0 : 1e6 * trips.s.back());
+#ifdef COOP_FRI_SIM_SESSION
+  if (operator_) {
+    if (!operator_->finished()) std::printf("fri-robot-sim: the session did not end within --seconds\n");
+    if (report_path != nullptr) {
+      std::ofstream out(report_path);
+      out << operator_->report_json();
+      if (!out) std::fprintf(stderr, "fri-robot-sim: cannot write %s\n", report_path);
+    }
+    const bool good = operator_->finished() && operator_->succeeded();
+    operator_.reset();  // joins the operator's thread (it has ended, or ends at its next timeout)
+    if (!good) return 3;
+  }
+#endif
   return 0;
 }

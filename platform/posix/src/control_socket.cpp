@@ -169,4 +169,84 @@ void ControlSocket::close() noexcept {
   path_.clear();
 }
 
+bool ControlClient::connect(const std::string& path, std::string& why) {
+  close();
+  sockaddr_un address{};
+  if (path.empty() || path.size() >= sizeof address.sun_path) {
+    why = "the socket path is empty or longer than " + std::to_string(sizeof address.sun_path - 1) + " bytes";
+    return false;
+  }
+  address.sun_family = AF_UNIX;
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) {
+    why = errno_text("socket");
+    return false;
+  }
+  if (::connect(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    why = errno_text(("connect " + path).c_str());
+    close();
+    return false;
+  }
+  pending_.clear();
+  return true;
+}
+
+bool ControlClient::ask(const std::string& command, std::string& answer, int timeout_ms, std::string& why) {
+  if (fd_ < 0) {
+    why = "not connected";
+    return false;
+  }
+  const std::string line = command + "\n";
+  for (std::size_t sent = 0; sent < line.size();) {
+    const ssize_t n = ::send(fd_, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      why = errno_text("send");
+      close();
+      return false;
+    }
+    sent += std::size_t(n);
+  }
+  for (int waited = 0;;) {
+    const std::size_t end = pending_.find('\n');
+    if (end != std::string::npos) {
+      answer = pending_.substr(0, end);
+      pending_.erase(0, end + 1);
+      return true;
+    }
+    if (waited >= timeout_ms) {
+      why = "no answer to '" + command + "' within " + std::to_string(timeout_ms) + " ms";
+      close();
+      return false;
+    }
+    pollfd p{fd_, POLLIN, 0};
+    const int r = ::poll(&p, 1, 10);
+    if (r < 0 && errno != EINTR) {
+      why = errno_text("poll");
+      close();
+      return false;
+    }
+    if (r <= 0) {
+      waited += 10;
+      continue;
+    }
+    char buf[512];
+    const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      why = n == 0 ? std::string("the program closed the connection") : errno_text("recv");
+      close();
+      return false;
+    }
+    pending_.append(buf, std::size_t(n));
+  }
+}
+
+void ControlClient::close() noexcept {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  pending_.clear();
+}
+
 }  // namespace coop::posix

@@ -62,4 +62,25 @@ class ControlSocket {
   std::uint64_t refused_peers_ = 0;
 };
 
+/// The other end: a script's connection to a program's control socket (one command, one answer line).
+class ControlClient {
+ public:
+  ControlClient() = default;
+  ~ControlClient() { close(); }
+  ControlClient(const ControlClient&) = delete;
+  ControlClient& operator=(const ControlClient&) = delete;
+
+  /// Connect to `path`; false with the reason (no such socket yet, refused, ...).
+  [[nodiscard]] bool connect(const std::string& path, std::string& why);
+  /// Send `command` and a line end, wait up to timeout_ms for the answer line (without its line end). false
+  /// with the reason when the program has gone or did not answer in time; the connection is then closed.
+  [[nodiscard]] bool ask(const std::string& command, std::string& answer, int timeout_ms, std::string& why);
+  [[nodiscard]] bool connected() const noexcept { return fd_ >= 0; }
+  void close() noexcept;
+
+ private:
+  int fd_ = -1;
+  std::string pending_;
+};
+
 }  // namespace coop::posix

@@ -1,0 +1,437 @@
+// The scripted session (scripted_session.hpp).
+#include "coop/tools/scripted_session.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "coop/config.hpp"
+#include "coop/control/min_jerk.hpp"
+#include "coop/platform/posix/control_socket.hpp"
+#include "coop/tools/cli.hpp"
+
+namespace coop::tools::session {
+
+namespace {
+
+constexpr double kDt = config::kControlPeriod_s;
+/// coop-sim's demonstration ends once the intention arrived and the plate rested this long below kRestSpeed.
+constexpr double kDemonstrationRest_s = 0.5;
+constexpr double kRestSpeed_mps = 0.005;
+/// coop-sim's settling at the start after the return (experiment.cpp, return_to_start): at least kSettleMin
+/// ticks, until within kSettleDistance and below kSettleSpeed, at most kSettleMax ticks; then kLetGo ticks
+/// without the hand before the repetition starts.
+constexpr int kSettleMinTicks = 200;
+constexpr int kSettleMaxTicks = 3000;
+constexpr double kSettleDistance_m = 0.002;
+constexpr double kSettleSpeed_mps = 0.002;
+constexpr int kLetGoTicks = 200;
+/// How often the operator asks coop-run for its state, and looks at the person: coop-run's console answers every
+/// 10 ms; more frequent wake-ups of this thread only cost the simulator's real-time thread on a small machine.
+constexpr int kStatusPollMs = 20;
+constexpr int kPersonPollMs = 10;
+/// coop-sim idles this long with gravity compensation once the transport commands, before the demonstration.
+constexpr int kStartupIdleMs = 200;
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+const char* to_string(PersonTask task) noexcept {
+  switch (task) {
+    case PersonTask::kIdle: return "idle";
+    case PersonTask::kDemonstrate: return "demonstrate";
+    case PersonTask::kCarryBack: return "carry back";
+    case PersonTask::kGuide: return "guide";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------- the person
+
+Status Person::configure(const experiment::Scenario& scenario, const hal::sim::SceneParams& scene,
+                         double return_duration_s) {
+  if (!(return_duration_s > 0)) return Status::kInvalidArgument;
+  scenario_ = scenario;
+  scene_ = scene;
+  return_duration_s_ = return_duration_s;
+  return Status::kOk;
+}
+
+void Person::request(PersonTask task, std::uint32_t index) noexcept {
+  next_task_.store(std::uint8_t(task), std::memory_order_relaxed);
+  next_index_.store(index, std::memory_order_relaxed);
+  if (task == PersonTask::kDemonstrate || task == PersonTask::kGuide) robot_moving_.store(true, std::memory_order_relaxed);
+  if (task == PersonTask::kDemonstrate) demo_finished_.store(false, std::memory_order_relaxed);
+  if (task == PersonTask::kCarryBack) carried_back_.store(false, std::memory_order_relaxed);
+  requested_.fetch_add(1, std::memory_order_release);
+}
+
+void Person::fail(const char* why) noexcept {
+  error_.store(why, std::memory_order_release);
+  task_ = PersonTask::kIdle;
+}
+
+void Person::end_phase(const hal::sim::PlantState& s) noexcept {
+  if (task_ != PersonTask::kDemonstrate && task_ != PersonTask::kGuide) return;
+  coworker_.end_repetition();
+  current_.duration_s = t_phase_s_;
+  const Vec3 hole = experiment::hole_position_b(s, scene_);
+  const Vec3& rod = scene_.rod.base_b;
+  current_.final_error_m = std::hypot(hole.x() - rod.x(), hole.y() - rod.y());
+  const std::size_t n = published_.load(std::memory_order_relaxed);
+  if (n < kMaxPhases) {
+    results_[n] = current_;
+    published_.store(n + 1, std::memory_order_release);
+  }
+}
+
+void Person::begin(PersonTask task, std::uint32_t index, const hal::sim::PlantState& s) noexcept {
+  end_phase(s);
+  task_ = task;
+  index_ = index;
+  t_phase_s_ = 0;
+  still_s_ = 0;
+  current_ = PersonPhaseResult{};
+  current_.task = task;
+  current_.index = index;
+  switch (task) {
+    case PersonTask::kIdle: break;
+    case PersonTask::kDemonstrate:
+      if (!coworker_ready_) {  // the person's path starts where the hole is now (coop-sim: after the start-up)
+        if (!ok(coworker_.configure(experiment::coworker_config(scenario_, scene_, experiment::hole_position_b(s, scene_))))) {
+          fail("the co-worker refused the scenario's configuration");
+          return;
+        }
+        coworker_ready_ = true;
+      }
+      p_start_b_ = s.plate_b.p;
+      if (!ok(coworker_.start_demonstration(s.plate_b.R))) fail("the co-worker refused the demonstration");
+      break;
+    case PersonTask::kCarryBack:
+      if (!coworker_ready_) {
+        fail("carry back before a demonstration: the person does not know where the task starts");
+        return;
+      }
+      p_carry_from_b_ = s.plate_b.p;
+      settle_ticks_ = -1;
+      let_go_ticks_ = -1;
+      break;
+    case PersonTask::kGuide:
+      if (!coworker_ready_ || !ok(coworker_.start_repetition(index, s.plate_b.R))) fail("the co-worker refused the repetition");
+      break;
+  }
+}
+
+void Person::step(hal::sim::Plant& plant) noexcept {
+  const hal::sim::PlantState& s = plant.state();
+  const std::uint32_t requested = requested_.load(std::memory_order_acquire);
+  if (requested != taken_.load(std::memory_order_relaxed)) {
+    begin(PersonTask(next_task_.load(std::memory_order_relaxed)), next_index_.load(std::memory_order_relaxed), s);
+    taken_.store(requested, std::memory_order_release);
+  }
+  hal::sim::PlateForce force;
+  switch (task_) {
+    case PersonTask::kIdle: break;
+    case PersonTask::kDemonstrate:
+    case PersonTask::kGuide: {
+      if (!ok(coworker_.step(kDt, s.plate_b, s.plate_v_b, s.plate_omega_b, out_))) {
+        fail("the co-worker's step failed");
+        break;
+      }
+      force.force_b = out_.force_b;
+      force.point_plate = out_.point_plate;
+      t_phase_s_ += kDt;
+      if (robot_moving_.load(std::memory_order_acquire)) {
+        const double f = out_.force_b.norm();
+        current_.human_effort_Ns += f * kDt;
+        if (f > current_.human_peak_force_N) current_.human_peak_force_N = f;
+      }
+      if (task_ == PersonTask::kDemonstrate) {
+        const bool still = out_.finished && s.plate_v_b.norm() < kRestSpeed_mps;
+        still_s_ = still ? still_s_ + kDt : 0.0;
+        if (still_s_ >= kDemonstrationRest_s) demo_finished_.store(true, std::memory_order_release);
+      }
+      break;
+    }
+    case PersonTask::kCarryBack: {
+      // the hand follows the robot's return (a minimum-jerk move to the start over the return's duration) with
+      // the guiding hand's spring, damper and force limit, and keeps pushing at the start until the plate rests
+      // there (coop-sim's return_to_start); then it lets go
+      if (let_go_ticks_ >= 0) {
+        if (++let_go_ticks_ >= kLetGoTicks) carried_back_.store(true, std::memory_order_release);
+        break;
+      }
+      t_phase_s_ += kDt;
+      const MinJerkProfile m = min_jerk_profile(t_phase_s_, return_duration_s_);
+      const Vec3 d = p_start_b_ - p_carry_from_b_;
+      const Vec3 p_ref = p_carry_from_b_ + m.s * d;
+      const Vec3 v_ref = m.ds * d;
+      Vec3 F = scenario_.coworker_stiffness_Npm * (p_ref - s.plate_b.p) + scenario_.coworker_damping_Nspm * (v_ref - s.plate_v_b);
+      if (F.norm() > scenario_.coworker_max_force_N) F *= scenario_.coworker_max_force_N / F.norm();
+      force.force_b = F;  // at the plate centre
+      if (t_phase_s_ >= return_duration_s_) {
+        ++settle_ticks_;
+        const bool there = (s.plate_b.p - p_start_b_).norm() < kSettleDistance_m && s.plate_v_b.norm() < kSettleSpeed_mps;
+        if ((settle_ticks_ >= kSettleMinTicks && there) || settle_ticks_ >= kSettleMaxTicks) let_go_ticks_ = 0;
+      }
+      break;
+    }
+  }
+  (void)plant.set_plate_force(force);
+}
+
+void Person::hook(void* user, hal::sim::Plant& plant, std::uint64_t) noexcept { static_cast<Person*>(user)->step(plant); }
+
+// ------------------------------------------------------------------------------------------------ the script
+
+bool parse_session(const std::string& text, std::vector<SessionStep>& steps, std::string& why) {
+  std::vector<SessionStep> out;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t comma = text.find(',', begin);
+    const std::string item = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    begin = comma == std::string::npos ? text.size() + 1 : comma + 1;
+    SessionStep s;
+    const std::size_t colon = item.find(':');
+    s.verb = item.substr(0, colon);
+    if (s.verb == "repeat") {
+      std::uint64_t n = 1;
+      if (colon != std::string::npos && !cli::parse_unsigned(item.substr(colon + 1).c_str(), 1, 100, n)) {
+        why = "'" + item + "': repeat takes a count 1..100 (repeat:N)";
+        return false;
+      }
+      s.count = int(n);
+    } else if (s.verb != "demonstrate" && s.verb != "save" && s.verb != "quit" && s.verb != "status") {
+      why = "'" + item + "' is not a step (demonstrate, repeat[:N], save, status, quit)";
+      return false;
+    } else if (colon != std::string::npos) {
+      why = "'" + item + "': only repeat takes a count";
+      return false;
+    }
+    out.push_back(s);
+  }
+  if (out.empty()) {
+    why = "no steps";
+    return false;
+  }
+  steps = std::move(out);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------- the operator
+
+struct Operator::ClientHolder {
+  posix::ControlClient client;
+};
+
+Operator::Operator(Person& person, const experiment::Scenario& scenario, std::string socket_path,
+                   std::vector<SessionStep> steps)
+    : person_(person), scenario_(scenario), socket_path_(std::move(socket_path)), steps_(std::move(steps)),
+      client_(new ClientHolder) {}
+
+Operator::~Operator() {
+  if (thread_.joinable()) thread_.join();
+  delete client_;
+}
+
+void Operator::start() { thread_ = std::thread([this] { run(); }); }
+
+void Operator::say(const std::string& line) {
+  log_.push_back(line);
+  std::printf("session: %s\n", line.c_str());
+  std::fflush(stdout);
+}
+
+bool Operator::connect(int timeout_ms) {
+  std::string why;
+  for (int waited = 0; waited <= timeout_ms; waited += 50) {
+    if (client_->client.connect(socket_path_, why)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  error_ = "no coop-run at " + socket_path_ + " within " + std::to_string(timeout_ms / 1000) + " s: " + why;
+  return false;
+}
+
+bool Operator::ask(const std::string& command, std::string& answer, int timeout_ms) {
+  std::string why;
+  if (!client_->client.connected() && !connect(60000)) return false;
+  if (!client_->client.ask(command, answer, timeout_ms, why)) {
+    error_ = "'" + command + "': " + why;
+    return false;
+  }
+  return true;
+}
+
+/// Wait until coop-run's state is `state` (leave = false) or is no longer `state` (leave = true).
+bool Operator::wait_state(const char* state, double timeout_s, bool leave) {
+  const std::string prefix = std::string("ok status: ") + state + ",";
+  const auto t0 = Clock::now();
+  std::string answer;
+  while (seconds_since(t0) < timeout_s) {
+    if (!ask("status", answer)) return false;
+    if (answer.rfind("ok status: faulted", 0) == 0) {
+      error_ = "coop-run faulted: " + answer;
+      return false;
+    }
+    if ((answer.rfind(prefix, 0) == 0) != leave) return true;
+    if (const char* e = person_.error(); *e) {
+      error_ = std::string("the person: ") + e;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(kStatusPollMs));
+  }
+  error_ = std::string("coop-run did not ") + (leave ? "leave " : "reach ") + state + " within " +
+           std::to_string(int(timeout_s)) + " s (last: " + answer + ")";
+  return false;
+}
+
+bool Operator::wait_person(bool (Person::*flag)() const noexcept, double timeout_s, const char* what) {
+  const auto t0 = Clock::now();
+  while (seconds_since(t0) < timeout_s) {
+    if ((person_.*flag)()) return true;
+    if (const char* e = person_.error(); *e) {
+      error_ = std::string("the person: ") + e;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(kPersonPollMs));
+  }
+  error_ = std::string("the person did not ") + what + " within " + std::to_string(int(timeout_s)) + " s";
+  return false;
+}
+
+/// Wait until both arms take coop-run's torque, then the start-up's idle (coop-sim: 200 ticks).
+bool Operator::wait_commanding(double timeout_s) {
+  const auto t0 = Clock::now();
+  std::string answer;
+  while (seconds_since(t0) < timeout_s) {
+    if (!ask("status", answer)) return false;
+    if (answer.find("arms commanding/commanding") != std::string::npos) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(kStartupIdleMs));
+      return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(kStatusPollMs));
+  }
+  error_ = "coop-run's arms were not commanding within " + std::to_string(int(timeout_s)) + " s (last: " + answer + ")";
+  return false;
+}
+
+bool Operator::demonstrate() {
+  std::string answer;
+  if (!wait_commanding(30.0)) return false;
+  if (!ask("demonstrate", answer)) return false;
+  if (answer != "ok demonstrate") {
+    error_ = "demonstrate: " + answer;
+    return false;
+  }
+  person_.request(PersonTask::kDemonstrate);
+  say("demonstration started");
+  if (!wait_person(&Person::demonstration_finished, scenario_.max_repetition_s, "finish the demonstration")) return false;
+  if (!ask("stop", answer)) return false;
+  if (answer != "ok stop") {
+    error_ = "stop: " + answer;
+    return false;
+  }
+  // the person holds the plate while the learning thread encodes (coop-sim: the co-worker steps on)
+  if (!wait_state("ready", 30.0, false)) return false;
+  person_.robot_stopped();
+  person_.request(PersonTask::kIdle);
+  say("demonstration encoded");
+  return true;
+}
+
+bool Operator::repetition() {
+  std::string answer;
+  if (!wait_commanding(30.0)) return false;
+  if (!ask("return", answer)) return false;
+  if (answer != "ok return") {
+    error_ = "return: " + answer;
+    return false;
+  }
+  person_.request(PersonTask::kCarryBack);
+  if (!wait_person(&Person::carried_back, person_.return_duration_s() + 10.0, "carry the plate back")) return false;
+  if (!wait_state("ready", 5.0, false)) return false;  // the robot's return has ended too
+  if (!ask("repeat", answer)) return false;
+  if (answer != "ok repeat") {
+    error_ = "repeat: " + answer;
+    return false;
+  }
+  const std::uint32_t index = next_repetition_++;
+  person_.request(PersonTask::kGuide, index);
+  if (!wait_state("ready", scenario_.max_repetition_s, false)) return false;
+  person_.robot_stopped();
+  // the person keeps guiding for the dwell, then lets go (coop-sim: dwell_s after the controller is ready)
+  std::this_thread::sleep_for(std::chrono::duration<double>(scenario_.dwell_s));
+  person_.request(PersonTask::kIdle);
+  say("repetition " + std::to_string(index) + " done");
+  return true;
+}
+
+bool Operator::step(const SessionStep& s) {
+  std::string answer;
+  if (s.verb == "demonstrate") return demonstrate();
+  if (s.verb == "repeat") {
+    for (int i = 0; i < s.count; ++i)
+      if (!repetition()) return false;
+    return true;
+  }
+  if (s.verb == "save") {
+    if (!ask("save", answer)) return false;
+    say(answer);
+    if (answer.rfind("ok save", 0) != 0) {
+      error_ = "save: " + answer;
+      return false;
+    }
+    return true;
+  }
+  if (s.verb == "status") {
+    if (!ask("status", answer)) return false;
+    say(answer);
+    return true;
+  }
+  // quit: coop-run stops under control and exits; a later step waits for the next coop-run
+  if (!ask("quit", answer)) return false;
+  say(answer);
+  client_->client.close();
+  // the old socket file goes when coop-run has stopped: wait for that before connecting again
+  for (int i = 0; i < 200 && std::filesystem::exists(socket_path_); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  return answer == "ok quit";
+}
+
+void Operator::run() {
+  succeeded_ = true;
+  for (const SessionStep& s : steps_) {
+    if (!step(s)) {
+      succeeded_ = false;
+      say("FAILED at '" + s.verb + "': " + error_);
+      break;
+    }
+  }
+  if (succeeded_) say("every step done");
+  finished_.store(true, std::memory_order_release);
+}
+
+std::string Operator::report_json() const {
+  nlohmann::json phases = nlohmann::json::array();
+  for (std::size_t i = 0; i < person_.phases(); ++i) {
+    const PersonPhaseResult& p = person_.phase(i);
+    phases.push_back({{"task", to_string(p.task)},
+                      {"index", p.index},
+                      {"duration_s", p.duration_s},
+                      {"final_error_m", p.final_error_m},
+                      {"human_effort_Ns", p.human_effort_Ns},
+                      {"human_peak_force_N", p.human_peak_force_N}});
+  }
+  nlohmann::json j = {{"succeeded", succeeded_}, {"error", error_}, {"log", log_}, {"phases", phases}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace coop::tools::session
