@@ -40,8 +40,16 @@ if(TARGET coop-run AND TARGET fri-robot-sim AND TARGET coop-sim AND TARGET coop_
   target_link_libraries(compare_with_coop_sim PRIVATE nlohmann_json::nlohmann_json)
   target_compile_options(compare_with_coop_sim PRIVATE -Wall -Wextra -Werror)
   add_test(NAME coop_run_session_end_to_end
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_session_end_to_end.sh $<TARGET_FILE:fri-robot-sim>
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_session_end_to_end.sh fri $<TARGET_FILE:fri-robot-sim>
             $<TARGET_FILE:coop-run> $<TARGET_FILE:coop-sim> $<TARGET_FILE:compare_with_coop_sim>)
-  set_tests_properties(coop_run_session_end_to_end PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
-                       LABELS "coop-run;realtime")
+  add_test(NAME coop_run_cia402_session_end_to_end
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_session_end_to_end.sh cia402-ethercat
+            $<TARGET_FILE:coop-cia402-drive-sim> $<TARGET_FILE:coop-run> $<TARGET_FILE:coop-sim>
+            $<TARGET_FILE:compare_with_coop_sim>)
+  set_tests_properties(coop_run_session_end_to_end coop_run_cia402_session_end_to_end PROPERTIES
+                       TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "coop-run;realtime")
+endif()
+# The scripted session's parser and person (the library the simulators use for the sessions above).
+if(TARGET coop_scripted_session)
+  coop_add_test(coop_test_scripted_session SOURCES test_scripted_session.cpp LIBS coop_scripted_session)
 endif()

@@ -1,42 +1,58 @@
 #!/usr/bin/env bash
-# A scripted session of coop-run against fri-robot-sim, as separate processes over loopback UDP in real time,
+# A scripted session of coop-run against fri-robot-sim (TRANSPORT fri) or coop-cia402-drive-sim over the
+# EtherCAT-style UDP carrier (TRANSPORT cia402-ethercat), as separate processes over the loopback in real time,
 # compared with coop-sim's in-process run of the same scenario (docs/deployment-config.md, "Scripted sessions"):
-# the person of the scenario guides the plate on the emulator's plant, the emulator's operator drives coop-run
+# the person of the scenario guides the plate on the simulator's plant, the simulator's operator drives coop-run
 # through its control socket: demonstration, encoding, two repetitions, save, quit; coop-run restarted with the
 # saved skill (--skill), one more repetition, save, quit. Then coop-sim runs the scenario with three repetitions in
-# its own process over the same emulated KRC (transport fri, lock step), and compare_with_coop_sim checks
-# coop-run's logs and the person's measurements against it.
-#   coop_run_session_end_to_end.sh FRI_ROBOT_SIM COOP_RUN COOP_SIM COMPARE
+# its own process over the same far side (the emulated KRC, or the simulated drives; lock step), and
+# compare_with_coop_sim checks coop-run's logs and the person's measurements against it.
+#   coop_run_session_end_to_end.sh TRANSPORT SIMULATOR COOP_RUN COOP_SIM COMPARE
 set -uo pipefail
-sim="$1"; run="$2"; coop_sim="$3"; compare="$4"
+transport="$1"; sim="$2"; run="$3"; coop_sim="$4"; compare="$5"
+name="coop_run_session_end_to_end ($transport)"
 # the logs on a memory file system where there is one: coop-run writes a row per cycle, and a disk's write-back
 # stalls are not what this test measures
 if [ -d /dev/shm ] && [ -w /dev/shm ]; then dir=$(mktemp -d -p /dev/shm); else dir=$(mktemp -d); fi
 sim_pid=
 trap '[ -n "$sim_pid" ] && kill $sim_pid 2>/dev/null; rm -rf "$dir"' EXIT
 p1=$(( 43000 + ($$ % 500) * 2 )); p2=$(( p1 + 1 ))
-fail() { echo "coop_run_session_end_to_end: FAIL: $*"; for f in "$dir"/*.log; do echo "--- $f"; tail -n 30 "$f"; done; exit 1; }
+fail() { echo "$name: FAIL: $*"; for f in "$dir"/*.log; do echo "--- $f"; tail -n 30 "$f"; done; exit 1; }
 mkdir -m 700 "$dir/sock"
+case "$transport" in
+  fri)
+    endpoints='"fri": {"arms": [{"local_address": "127.0.0.1", "local_port": '$p1', "krc_address": "127.0.0.1"},
+                       {"local_address": "127.0.0.1", "local_port": '$p2', "krc_address": "127.0.0.1"}]}'
+    sim_transport=fri ;;
+  cia402-ethercat)
+    endpoints='"ethercat": {"carrier": "udp", "local_port": '$p2', "peer_port": '$p1'}'
+    sim_transport=ethercat-udp ;;
+  *) echo "$name: unknown transport"; exit 2 ;;
+esac
 cat > "$dir/cfg.json" <<JSON
-{"transport": "fri",
- "fri": {"arms": [{"local_address": "127.0.0.1", "local_port": $p1, "krc_address": "127.0.0.1"},
-                  {"local_address": "127.0.0.1", "local_port": $p2, "krc_address": "127.0.0.1"}]},
+{"transport": "$transport", $endpoints,
  "controller": {"stiffness_mode": "force"},
  "log_dir": "$dir/runs"}
 JSON
-# the scenario: coop-sim's defaults on the model plant (the emulator's plant), three repetitions, no displacement;
-# coop-sim runs it over the emulated KRC too: the KRC's joint impedance is part of the arm's dynamics (on this plant
+# the scenario: coop-sim's defaults on the model plant (the simulators' plant), three repetitions, no displacement;
+# coop-sim runs it over the same far side: the KRC's joint impedance is part of the arm's dynamics (on this plant
 # it makes a repetition 0.45 s shorter than the plant driven directly), and the comparison is of the processes
 cat > "$dir/scenario.json" <<JSON
-{"plant": "model", "transport": "fri", "repetitions": 3, "displacement_y_m": 0, "sloppy_check": false, "output_dir": "$dir/coop-sim"}
+{"plant": "model", "transport": "$sim_transport", "repetitions": 3, "displacement_y_m": 0, "sloppy_check": false,
+ "output_dir": "$dir/coop-sim"}
 JSON
 steps="demonstrate,repeat:2,save,quit,repeat:1,save,quit"
 
 # One attempt: the emulator with the person and the operator, coop-run twice (the second loads the skill).
 attempt() {
   rm -rf "$dir/runs" "$dir/skill.coop" "$dir/report.json"; mkdir -p "$dir/runs"
-  "$sim" --remote 127.0.0.1 --port1 $p1 --port2 $p2 --seconds 240 --auto-start --scenario "$dir/scenario.json" \
-    --session "$steps" --control-socket "$dir/sock/c.sock" --session-report "$dir/report.json" > "$dir/sim.log" 2>&1 &
+  local session=(--scenario "$dir/scenario.json" --session "$steps" --control-socket "$dir/sock/c.sock"
+                 --session-report "$dir/report.json")
+  if [ "$transport" = fri ]; then
+    "$sim" --remote 127.0.0.1 --port1 $p1 --port2 $p2 --seconds 240 --auto-start "${session[@]}" > "$dir/sim.log" 2>&1 &
+  else
+    "$sim" --serve ethercat-udp --port $p1 --peer $p2 --seconds 240 "${session[@]}" > "$dir/sim.log" 2>&1 &
+  fi
   sim_pid=$!
   sleep 0.3
   for n in 1 2; do
@@ -53,25 +69,34 @@ attempt() {
   done
   wait $sim_pid; rc_sim=$?; sim_pid=
 }
-# The emulator stands for the KRC, a real-time controller: a run in which it missed its own 1 ms deadlines more
-# than 20 times or woke up more than 2 ms late once was not a real-time run (coop_run_end_to_end.sh).
-emulator_overran() {
-  local line n late
-  line=$(grep 'overruns, max tick lateness' "$dir/sim.log" | tail -n 1)
-  n=$(sed -n 's/.* \([0-9]*\) overruns,.*/\1/p' <<<"$line")
-  late=$(sed -n 's/.*max tick lateness \([0-9.]*\) ms.*/\1/p' <<<"$line")
-  [ "${n:-0}" -gt 20 ] || awk -v l="${late:-0}" 'BEGIN { exit !(l > 2.0) }'
+# Both sides stand for real-time controllers. A run in which the emulated KRC missed its own 1 ms deadlines more
+# than 20 times or woke up more than 2 ms late once (FRI, coop_run_end_to_end.sh), or in which coop-run's own
+# loop overran, was not a real-time run.
+machine_stalled() {
+  if [ "$transport" = fri ]; then
+    local line n late
+    line=$(grep 'overruns, max tick lateness' "$dir/sim.log" | tail -n 1)
+    n=$(sed -n 's/.* \([0-9]*\) overruns,.*/\1/p' <<<"$line")
+    late=$(sed -n 's/.*max tick lateness \([0-9.]*\) ms.*/\1/p' <<<"$line")
+    { [ "${n:-0}" -gt 20 ] || awk -v l="${late:-0}" 'BEGIN { exit !(l > 2.0) }'; } && return 0
+  fi
+  cat "$dir"/run*.log | sed -n 's/^coop-run: [0-9]* cycles, \([0-9]*\) overruns.*/\1/p' | awk '$1 > 0 { o = 1 } END { exit !o }'
 }
-link_faulted() { grep -q -- '-> fault$' "$dir"/run*.log; }
+stall_numbers() {
+  [ "$transport" = fri ] && grep -m1 'max tick lateness' "$dir/sim.log"
+  grep -h '^coop-run: [0-9]* cycles' "$dir"/run*.log | sed 's/; logs in .*//'
+}
+# an attempt faulted when the session failed on a faulted controller (the link's safe state)
+session_faulted() { grep -q 'session: FAILED.*faulted' "$dir/sim.log"; }
 for try in 1 2 3; do
   attempt
-  link_faulted || break
-  echo "coop_run_session_end_to_end: attempt $try: the FRI link faulted ($(grep -m1 'max tick lateness' "$dir/sim.log"))"
+  session_faulted || break
+  echo "$name: attempt $try: the link faulted ($(stall_numbers | tr '\n' ' '))"
   grep -h 'session: FAILED' "$dir/sim.log"
-  emulator_overran || break
+  machine_stalled || break
   if [ $try -eq 3 ]; then
-    echo "coop_run_session_end_to_end: SKIPPED: every attempt lost the FRI link while the emulated KRC missed its own"
-    echo "  deadlines ($(grep -m1 'max tick lateness' "$dir/sim.log")): this machine did not run in real time"
+    echo "$name: SKIPPED: every attempt lost the link while the machine did not keep real time"
+    echo "  ($(stall_numbers | tr '\n' ' '))"
     exit 77
   fi
 done
@@ -79,11 +104,13 @@ grep 'session:' "$dir/sim.log"
 [ "$rc_sim" -eq 0 ] || fail "the session failed (fri-robot-sim exit $rc_sim)"
 [ "${rc_run[1]}" -eq 0 ] && [ "${rc_run[2]}" -eq 0 ] || fail "coop-run exited with ${rc_run[1]}, ${rc_run[2]}"
 grep -q "skill $dir/skill.coop loaded (2 repetitions learned)" "$dir/run2.log" || fail "the restart did not load the saved skill"
-grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run2.log" || fail "the second run did not end with friStop"
+if [ "$transport" = fri ]; then
+  grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run2.log" || fail "the second run did not end with friStop"
+fi
 runs=$(ls -d "$dir"/runs/coop-run-* | sort)
 [ "$(echo "$runs" | wc -l)" -eq 2 ] || fail "expected two run folders, found: $runs"
 
 # coop-sim in process, the same scenario; then the comparison
 "$coop_sim" --scenario "$dir/scenario.json" > "$dir/coop-sim.log" 2>&1 || fail "coop-sim failed"
 "$compare" "$dir/coop-sim" "$dir/report.json" $runs || fail "coop-run's session does not agree with coop-sim's run"
-echo "coop_run_session_end_to_end: PASS"
+echo "$name: PASS"

@@ -56,6 +56,7 @@ std::int64_t SimDrives::cycle() noexcept {
       applied_[i] = pm;
       tau(Eigen::Index(i)) = cia402::torque_Nm(scaling_[i], pm);
     }
+    if (hook_ != nullptr) hook_(hook_user_, plant_, plant_steps_);
     if (ok(plant_.step(tau))) ++plant_steps_;
   } else {
     for (auto& a : applied_) a = 0;  // brakes hold, no motor torque

@@ -7,6 +7,10 @@
 //   coop-cia402-drive-sim --latency can-fd|can-classic|ethercat-udp [--seconds 60]
 //   fault injection for --serve: --fault-drive I --fault-cycle C, --lost FROM:COUNT, --wrong-wkc FROM:COUNT,
 //   --late FROM:COUNT
+//   a scripted session for --serve (coop/tools/scripted_session.hpp, docs/deployment-config.md "Scripted
+//   sessions"): --scenario FILE --session STEPS --control-socket PATH [--session-report FILE]: the person of the
+//   coop-sim scenario FILE (plant "model") guides the plate, an operator drives coop-run through its control
+//   socket; the program ends when the session has ended (exit 3 when a step failed)
 // Options are parsed strictly (coop/tools/cli.hpp): an unknown option or a malformed value exits with 2.
 #include <algorithm>
 #include <atomic>
@@ -24,6 +28,10 @@
 #include "coop/platform/posix/periodic_clock.hpp"
 #include "coop/tools/cia402_drive_sim.hpp"
 #include "coop/tools/cli.hpp"
+#ifdef COOP_DRIVE_SIM_SESSION
+#include <memory>
+#include "coop/tools/scripted_session.hpp"
+#endif
 
 using namespace coop;
 using namespace coop::hal;
@@ -161,6 +169,10 @@ int serve(int argc, char** argv, const char* what) {
   double seconds = 0;
   std::uint16_t port = ethercat::kUdpPort, peer = 34981;
   bool fd = false;
+  const char* scenario_path = nullptr;
+  const char* session_text = nullptr;
+  const char* socket_path = nullptr;
+  const char* report_path = nullptr;
   cli::Args args("coop-cia402-drive-sim", argc, argv, 3);
   while (args.more()) {
     const std::string a = args.option();
@@ -179,17 +191,77 @@ int serve(int argc, char** argv, const char* what) {
       std::uint32_t& c = a == "--lost" ? faults.lost_count : a == "--late" ? faults.late_count : faults.wrong_wkc_count;
       f = std::int64_t(from);
       c = std::uint32_t(count);
-    } else return args.unknown();
+    } else if (a == "--scenario") good = args.text_value(scenario_path);
+    else if (a == "--session") good = args.text_value(session_text);
+    else if (a == "--control-socket") good = args.text_value(socket_path);
+    else if (a == "--session-report") good = args.text_value(report_path);
+    else return args.unknown();
     if (!good) return args.fail();
   }
+  sim::SceneParams scene = sim::default_scene();
+  if ((scenario_path != nullptr) != (session_text != nullptr) || (session_text != nullptr) != (socket_path != nullptr)) {
+    std::fprintf(stderr, "coop-cia402-drive-sim: --scenario, --session and --control-socket go together\n");
+    return 2;
+  }
+#ifdef COOP_DRIVE_SIM_SESSION
+  namespace session = coop::tools::session;
+  experiment::Scenario scenario;
+  std::vector<session::SessionStep> steps;
+  std::unique_ptr<session::Person> person;
+  std::unique_ptr<session::Operator> operator_;
+  if (scenario_path != nullptr) {
+    std::string why;
+    if (!session::load_scenario_file(scenario_path, scenario, why) || !session::parse_session(session_text, steps, why)) {
+      std::fprintf(stderr, "coop-cia402-drive-sim: %s\n", why.c_str());
+      return 2;
+    }
+    if (scenario.plant != "model") {
+      std::fprintf(stderr, "coop-cia402-drive-sim: the drives move the model plant: the scenario's plant must be \"model\"\n");
+      return 2;
+    }
+    scene = experiment::scene_params(scenario);
+  }
+  auto session_over = [&] { return operator_ && operator_->finished(); };
+#else
+  if (scenario_path != nullptr) {
+    std::fprintf(stderr, "coop-cia402-drive-sim: this build has no scripted sessions (coop-sim's library is missing)\n");
+    return 2;
+  }
+  auto session_over = [] { return false; };
+#endif
   static sim::ModelPlant plant;
-  (void)plant.configure(sim::default_scene());
+  (void)plant.configure(scene);
   const BimanualModel m = make_default_bimanual_model();
   Vec14 q;
   q << m.q_home[0], m.q_home[1];
   (void)plant.reset(q);
   const cia402::Cia402PortConfig pc = cia402::lwr4_config();
   tools::SimDrives drives(plant, pc.scaling, faults);
+#ifdef COOP_DRIVE_SIM_SESSION
+  if (scenario_path != nullptr) {
+    person.reset(new session::Person);
+    if (!ok(person->configure(scenario, scene, experiment::controller_params(scenario).return_duration_s))) return 1;
+    drives.set_step_hook(&session::Person::hook, person.get());
+    operator_.reset(new session::Operator(*person, scenario, socket_path, steps));
+    operator_->start();
+  }
+  // the session's end: the report, exit 3 when a step failed
+  auto finish = [&](int rc) {
+    if (!operator_) return rc;
+    if (!operator_->finished()) std::printf("coop-cia402-drive-sim: the session did not end within --seconds\n");
+    if (report_path != nullptr && !operator_->write_report(report_path))
+      std::fprintf(stderr, "coop-cia402-drive-sim: cannot write %s\n", report_path);
+    const bool good = operator_->finished() && operator_->succeeded();
+    operator_.reset();
+    return rc != 0 ? rc : good ? 0 : 3;
+  };
+#else
+  auto finish = [](int rc) { return rc; };
+#endif
+  // The drives are real-time devices: the serving thread asks for SCHED_FIFO and locked memory (after the
+  // session's operator thread has started: that one is no real-time thread)
+  if (!posix::enter_real_time({}).sched_fifo)
+    std::printf("coop-cia402-drive-sim: no SCHED_FIFO (not permitted): the drives' answers may be late\n");
   const std::int64_t end = seconds > 0 ? tools::monotonic_ns() + std::int64_t(seconds * 1e9) : INT64_MAX;
   if (!std::strcmp(what, "ethercat-udp")) {
     int f = -1;
@@ -198,9 +270,9 @@ int serve(int argc, char** argv, const char* what) {
     tools::EthercatDriveSim sim(drives, carrier);
     drives.power_on();
     std::printf("serving 14 drives, EtherCAT-style over UDP 127.0.0.1:%u -> :%u\n", port, peer);
-    while (tools::monotonic_ns() < end)
-      if (sim.poll(10'000'000) == Status::kWrongState) return 1;
-    return 0;
+    while (tools::monotonic_ns() < end && !session_over())
+      if (sim.poll(10'000'000) == Status::kWrongState) return finish(1);
+    return finish(0);
   }
   if (!std::strcmp(what, "can-vcan")) {
     can::SocketCanCarrier b0, b1;
@@ -213,9 +285,9 @@ int serve(int argc, char** argv, const char* what) {
     sc.fd = fd;
     tools::CanDriveSim sim(drives, buses, sc);
     sim.power_on();
-    while (tools::monotonic_ns() < end)
-      if (sim.poll(10'000'000) == Status::kWrongState) return 1;
-    return 0;
+    while (tools::monotonic_ns() < end && !session_over())
+      if (sim.poll(10'000'000) == Status::kWrongState) return finish(1);
+    return finish(0);
   }
   std::fprintf(stderr, "unknown --serve %s\n", what);
   return 2;
@@ -239,6 +311,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr,
                "usage: coop-cia402-drive-sim --bus-budget | --latency can-fd|can-classic|ethercat-udp [--seconds S]\n"
                "       | --serve ethercat-udp|can-vcan [--port N] [--peer N] [--fd] [--seconds S | --forever]\n"
-               "         [--fault-drive I] [--fault-cycle C] [--lost FROM:COUNT] [--wrong-wkc FROM:COUNT] [--late FROM:COUNT]\n");
+               "         [--fault-drive I] [--fault-cycle C] [--lost FROM:COUNT] [--wrong-wkc FROM:COUNT] [--late FROM:COUNT]\n"
+               "         [--scenario FILE --session STEPS --control-socket PATH [--session-report FILE]]\n");
   return 2;
 }

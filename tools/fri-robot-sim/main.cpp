@@ -17,9 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <thread>
 
 #include "coop/hal/sim/model_plant.hpp"
@@ -136,16 +134,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (scenario_path != nullptr) {
-    std::ifstream in(scenario_path);
-    std::stringstream text;
-    text << in.rdbuf();
     std::string why;
-    const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
-    if (!in || j.is_discarded()) {
-      std::fprintf(stderr, "fri-robot-sim: %s: cannot read it as JSON\n", scenario_path);
-      return 2;
-    }
-    if (!experiment::scenario_from_json(j, scenario, why) || !session::parse_session(session_text, steps, why)) {
+    if (!session::load_scenario_file(scenario_path, scenario, why) || !session::parse_session(session_text, steps, why)) {
       std::fprintf(stderr, "fri-robot-sim: %s\n", why.c_str());
       return 2;
     }
@@ -240,11 +230,8 @@ int main(int argc, char** argv) {
 #ifdef COOP_FRI_SIM_SESSION
   if (operator_) {
     if (!operator_->finished()) std::printf("fri-robot-sim: the session did not end within --seconds\n");
-    if (report_path != nullptr) {
-      std::ofstream out(report_path);
-      out << operator_->report_json();
-      if (!out) std::fprintf(stderr, "fri-robot-sim: cannot write %s\n", report_path);
-    }
+    if (report_path != nullptr && !operator_->write_report(report_path))
+      std::fprintf(stderr, "fri-robot-sim: cannot write %s\n", report_path);
     const bool good = operator_->finished() && operator_->succeeded();
     operator_.reset();  // joins the operator's thread (it has ended, or ends at its next timeout)
     if (!good) return 3;

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -31,9 +33,11 @@ constexpr int kSettleMaxTicks = 3000;
 constexpr double kSettleDistance_m = 0.002;
 constexpr double kSettleSpeed_mps = 0.002;
 constexpr int kLetGoTicks = 200;
-/// How often the operator asks coop-run for its state, and looks at the person: coop-run's console answers every
-/// 10 ms; more frequent wake-ups of this thread only cost the simulator's real-time thread on a small machine.
-constexpr int kStatusPollMs = 20;
+/// How often the operator asks coop-run for its state, and looks at the person. The control socket is for
+/// people and scripts: on this project's 2-core test machine, asking every 5 to 20 ms made the real-time
+/// threads of both processes miss their deadlines (the link faulted in most sessions), every 100 ms it did
+/// not. The person's flags are read without a system call.
+constexpr int kStatusPollMs = 100;
 constexpr int kPersonPollMs = 10;
 /// coop-sim idles this long with gravity compensation once the transport commands, before the demonstration.
 constexpr int kStartupIdleMs = 200;
@@ -226,6 +230,22 @@ bool parse_session(const std::string& text, std::vector<SessionStep>& steps, std
   return true;
 }
 
+bool load_scenario_file(const std::string& path, experiment::Scenario& scenario, std::string& why) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  if (!in || j.is_discarded()) {
+    why = path + ": cannot read it as JSON";
+    return false;
+  }
+  if (!experiment::scenario_from_json(j, scenario, why)) {
+    why = path + ": " + why;
+    return false;
+  }
+  return true;
+}
+
 // ---------------------------------------------------------------------------------------------- the operator
 
 struct Operator::ClientHolder {
@@ -295,11 +315,21 @@ bool Operator::wait_state(const char* state, double timeout_s, bool leave) {
 
 bool Operator::wait_person(bool (Person::*flag)() const noexcept, double timeout_s, const char* what) {
   const auto t0 = Clock::now();
+  auto last_status = t0;
+  std::string answer;
   while (seconds_since(t0) < timeout_s) {
     if ((person_.*flag)()) return true;
     if (const char* e = person_.error(); *e) {
       error_ = std::string("the person: ") + e;
       return false;
+    }
+    if (Clock::now() - last_status >= std::chrono::milliseconds(kStatusPollMs)) {  // a fault ends the wait
+      last_status = Clock::now();
+      if (!ask("status", answer)) return false;
+      if (answer.rfind("ok status: faulted", 0) == 0) {
+        error_ = "coop-run faulted: " + answer;
+        return false;
+      }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(kPersonPollMs));
   }
@@ -432,6 +462,12 @@ std::string Operator::report_json() const {
   }
   nlohmann::json j = {{"succeeded", succeeded_}, {"error", error_}, {"log", log_}, {"phases", phases}};
   return j.dump(2) + "\n";
+}
+
+bool Operator::write_report(const std::string& path) const {
+  std::ofstream out(path);
+  out << report_json();
+  return bool(out);
 }
 
 }  // namespace coop::tools::session

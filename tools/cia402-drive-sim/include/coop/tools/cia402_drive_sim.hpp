@@ -46,6 +46,12 @@ class SimDrives {
             hal::cia402::MonotonicClock* clock = nullptr) noexcept;
 
   void power_on() noexcept;
+  /// Called before every plant step (e.g. to set the person's force): hook(user, plant, cycle).
+  using StepHook = void (*)(void* user, hal::sim::Plant& plant, std::uint64_t cycle);
+  void set_step_hook(StepHook hook, void* user) noexcept {
+    hook_ = hook;
+    hook_user_ = user;
+  }
   /// Outputs of drive i received (RPDO or frame).
   void apply_outputs(std::size_t i, const hal::cia402::RxPdo& out) noexcept;
   /// One SYNC / frame: plant step (if all drives applied torque since the last cycle), automatic
@@ -80,6 +86,8 @@ class SimDrives {
   std::uint64_t plant_steps_ = 0;
   bool all_enabled_before_ = false;
   std::size_t new_fault_ = kDrives;
+  StepHook hook_ = nullptr;
+  void* hook_user_ = nullptr;
 };
 
 struct CanSimConfig {

@@ -126,6 +126,9 @@ struct SessionStep {
 /// 1..100. After a quit the next step waits for the next coop-run's control socket. false with the reason.
 [[nodiscard]] bool parse_session(const std::string& text, std::vector<SessionStep>& steps, std::string& why);
 
+/// Read a coop-sim scenario file (JSON, experiment::scenario_from_json). false with the reason.
+[[nodiscard]] bool load_scenario_file(const std::string& path, experiment::Scenario& scenario, std::string& why);
+
 /// The operator (file comment): runs the steps in a thread against the control socket at `socket_path`.
 class Operator {
  public:
@@ -142,6 +145,8 @@ class Operator {
   [[nodiscard]] const std::string& error() const noexcept { return error_; }
   /// The session's report (JSON text): the steps with their answers and the person's phases.
   [[nodiscard]] std::string report_json() const;
+  /// Write report_json() to `path`; false when it could not be written.
+  [[nodiscard]] bool write_report(const std::string& path) const;
 
  private:
   void run();

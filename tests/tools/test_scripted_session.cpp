@@ -1,0 +1,84 @@
+// The scripted session's pieces (coop/tools/scripted_session.hpp): the session's steps as the simulators parse
+// them, and the person on a plant: what it refuses, what it does when told.
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coop/hal/sim/model_plant.hpp"
+#include "coop/tools/scripted_session.hpp"
+
+using namespace coop;
+using namespace coop::tools::session;
+
+TEST_GROUP(SessionSteps){};
+
+TEST(SessionSteps, StepsAndCountsAreParsedStrictly) {
+  std::vector<SessionStep> steps;
+  std::string why;
+  CHECK(parse_session("demonstrate,repeat:2,save,quit,repeat,status,quit", steps, why));
+  CHECK_EQUAL(7u, steps.size());
+  STRCMP_EQUAL("repeat", steps[1].verb.c_str());
+  CHECK_EQUAL(2, steps[1].count);
+  CHECK_EQUAL(1, steps[4].count);
+  const std::vector<SessionStep> before = steps;
+  for (const char* bad : {"", "demonstrate,,quit", "repeat:0", "repeat:101", "repeat:2x", "repeat:-1", "dance",
+                          "save:2", "quit,"}) {
+    CHECK_FALSE_TEXT(parse_session(bad, steps, why), bad);
+    CHECK_FALSE(why.empty());
+    CHECK_EQUAL(before.size(), steps.size());  // unchanged on error
+  }
+  CHECK(!parse_session("repeat:2x", steps, why));
+  CHECK(why.find("repeat:2x") != std::string::npos);
+}
+
+TEST_GROUP(SessionPerson) {
+  std::unique_ptr<hal::sim::ModelPlant> plant{new hal::sim::ModelPlant};
+  std::unique_ptr<Person> person{new Person};
+  experiment::Scenario scenario;
+  hal::sim::SceneParams scene;
+  void setup() override {
+    scenario.plant = "model";
+    scene = experiment::scene_params(scenario);
+    CHECK(ok(plant->configure(scene)));
+    Vec14 q;
+    q << scene.model.q_home[0], scene.model.q_home[1];
+    CHECK(ok(plant->reset(q)));
+    CHECK(ok(person->configure(scenario, scene, 3.0)));
+  }
+};
+
+TEST(SessionPerson, ABadReturnDurationIsRefused) {
+  Person p;
+  CHECK(p.configure(scenario, scene, 0.0) == Status::kInvalidArgument);
+  CHECK(p.configure(scenario, scene, NAN) == Status::kInvalidArgument);
+}
+
+TEST(SessionPerson, CarryingBackBeforeADemonstrationIsAnErrorNotAGuess) {
+  person->request(PersonTask::kCarryBack);
+  person->step(*plant);
+  CHECK_EQUAL(1u, person->requests_taken());
+  STRCMP_CONTAINS("carry back before a demonstration", person->error());
+  CHECK_FALSE(person->carried_back());
+}
+
+TEST(SessionPerson, TheDemonstrationIsGuidedAndEachPhaseIsReportedWhenItEnds) {
+  person->request(PersonTask::kDemonstrate);
+  // the plate held where it is (no motor torque would drop it: the test looks at the person's force only)
+  for (int i = 0; i < 500; ++i) person->step(*plant);
+  STRCMP_EQUAL("", person->error());
+  CHECK_FALSE(person->demonstration_finished());  // 0.5 s into a 12 s demonstration
+  CHECK_EQUAL(0u, person->phases());
+  person->robot_stopped();
+  person->request(PersonTask::kIdle);
+  person->step(*plant);
+  CHECK_EQUAL(1u, person->phases());
+  const PersonPhaseResult& r = person->phase(0);
+  CHECK(r.task == PersonTask::kDemonstrate);
+  DOUBLES_EQUAL(0.5, r.duration_s, 1e-9);
+  CHECK(r.human_effort_Ns > 0 && std::isfinite(r.human_effort_Ns));  // the hand pulls the plate along its path
+  CHECK(r.human_peak_force_N <= scenario.coworker_max_force_N + 1e-9);
+  CHECK(std::isfinite(r.final_error_m) && r.final_error_m > 0.1);  // the hole is far from the rod at the start
+}
