@@ -145,6 +145,7 @@ void RealTimeLoop::run_loop() noexcept {
   coop::posix::PeriodicClock clock;
   if (config_.pace) (void)clock.start(config_.period_ns);
   std::uint64_t cycle = 0;
+  std::int64_t previous_t0 = 0;
   while (!stop_.load(std::memory_order_acquire)) {
     std::int64_t lateness = 0;
     if (config_.pace) {
@@ -153,6 +154,8 @@ void RealTimeLoop::run_loop() noexcept {
     }
     (void)cycle_.read(port_);  // with a port that paces the loop, this waits for the robot's measurement
     const std::int64_t t0 = coop::posix::monotonic_ns();
+    if (!config_.pace && cycle > 0 && t0 - previous_t0 > config_.period_ns) lateness = t0 - previous_t0 - config_.period_ns;
+    previous_t0 = t0;
     apply_commands(cycle);
     (void)cycle_.control(controller_);
     (void)cycle_.write(port_);

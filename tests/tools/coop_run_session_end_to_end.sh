@@ -4,9 +4,10 @@
 # compared with coop-sim's in-process run of the same scenario (docs/deployment-config.md, "Scripted sessions"):
 # the person of the scenario guides the plate on the simulator's plant, the simulator's operator drives coop-run
 # through its control socket: demonstration, encoding, two repetitions, save, quit; coop-run restarted with the
-# saved skill (--skill), one more repetition, save, quit. Then coop-sim runs the scenario with three repetitions in
-# its own process over the same far side (the emulated KRC, or the simulated drives; lock step), and
-# compare_with_coop_sim checks coop-run's logs and the person's measurements against it.
+# saved skill (--skill) and save_skill_after_repetition, one more repetition (saved by coop-run itself), quit.
+# Then coop-sim runs the scenario with three repetitions in its own process over the same far side (the emulated
+# KRC, or the simulated drives; lock step), and compare_with_coop_sim checks coop-run's logs and the person's
+# measurements against it.
 #   coop_run_session_end_to_end.sh TRANSPORT SIMULATOR COOP_RUN COOP_SIM COMPARE
 set -uo pipefail
 transport="$1"; sim="$2"; run="$3"; coop_sim="$4"; compare="$5"
@@ -29,11 +30,13 @@ case "$transport" in
     sim_transport=ethercat-udp ;;
   *) echo "$name: unknown transport"; exit 2 ;;
 esac
-cat > "$dir/cfg.json" <<JSON
+cat > "$dir/cfg1.json" <<JSON
 {"transport": "$transport", $endpoints,
  "controller": {"stiffness_mode": "force"},
  "log_dir": "$dir/runs"}
 JSON
+# the restart saves the skill by itself after each learned repetition (the session's last step has no save)
+sed 's/"log_dir"/"save_skill_after_repetition": true, "log_dir"/' "$dir/cfg1.json" > "$dir/cfg2.json"
 # the scenario: coop-sim's defaults on the model plant (the simulators' plant), three repetitions, no displacement;
 # coop-sim runs it over the same far side: the KRC's joint impedance is part of the arm's dynamics (on this plant
 # it makes a repetition 0.45 s shorter than the plant driven directly), and the comparison is of the processes
@@ -41,7 +44,7 @@ cat > "$dir/scenario.json" <<JSON
 {"plant": "model", "transport": "$sim_transport", "repetitions": 3, "displacement_y_m": 0, "sloppy_check": false,
  "output_dir": "$dir/coop-sim"}
 JSON
-steps="demonstrate,repeat:2,save,quit,repeat:1,save,quit"
+steps="demonstrate,repeat:2,save,quit,repeat:1,quit"
 
 # One attempt: the emulator with the person and the operator, coop-run twice (the second loads the skill).
 attempt() {
@@ -56,7 +59,7 @@ attempt() {
   sim_pid=$!
   sleep 0.3
   for n in 1 2; do
-    timeout 120 "$run" --config "$dir/cfg.json" --skill "$dir/skill.coop" --control-socket "$dir/sock/c.sock" \
+    timeout 120 "$run" --config "$dir/cfg$n.json" --skill "$dir/skill.coop" --control-socket "$dir/sock/c.sock" \
       --allow-non-rt --seconds 110 < /dev/null > "$dir/run$n.log" 2>&1 &
     local run_pid=$!
     # coop-run ends on the operator's quit; when the session failed, the emulator ends and coop-run is stopped
@@ -70,8 +73,20 @@ attempt() {
   wait $sim_pid; rc_sim=$?; sim_pid=
 }
 # Both sides stand for real-time controllers. A run in which the emulated KRC missed its own 1 ms deadlines more
-# than 20 times or woke up more than 2 ms late once (FRI, coop_run_end_to_end.sh), or in which coop-run's own
-# loop overran, was not a real-time run.
+# than 20 times or woke up more than 2 ms late once (FRI, coop_run_end_to_end.sh), in which the drive simulator
+# served two frames more than 3 ms apart (CiA 402: the master sends one every 1 ms), or in which a cycle of
+# coop-run's loop came more than 2 ms late (ticks.csv lateness_us: a paced loop's wake-up, or a port-paced loop's
+# start after the previous one) within the 50 cycles before the link faulted, was not a real-time run.
+coop_run_stalled_before_fault() {
+  local t
+  for t in "$dir"/runs/coop-run-*/ticks.csv; do
+    awk -F, 'NR > 1 { late[NR] = $18 }
+             NR > 1 && !f && ($19 == "fault" || $20 == "fault") { f = NR }
+             END { if (!f) exit 1; for (i = f - 50; i <= f; i++) if ((i in late) && late[i] > 2000) exit 0; exit 1 }' "$t" &&
+      return 0
+  done
+  return 1
+}
 machine_stalled() {
   if [ "$transport" = fri ]; then
     local line n late
@@ -79,12 +94,20 @@ machine_stalled() {
     n=$(sed -n 's/.* \([0-9]*\) overruns,.*/\1/p' <<<"$line")
     late=$(sed -n 's/.*max tick lateness \([0-9.]*\) ms.*/\1/p' <<<"$line")
     { [ "${n:-0}" -gt 20 ] || awk -v l="${late:-0}" 'BEGIN { exit !(l > 2.0) }'; } && return 0
+  else
+    local gap
+    gap=$(sed -n 's/.*largest gap between two \([0-9.]*\) ms.*/\1/p' "$dir/sim.log")
+    awk -v g="${gap:-0}" 'BEGIN { exit !(g > 3.0) }' && return 0
   fi
-  cat "$dir"/run*.log | sed -n 's/^coop-run: [0-9]* cycles, \([0-9]*\) overruns.*/\1/p' | awk '$1 > 0 { o = 1 } END { exit !o }'
+  coop_run_stalled_before_fault
 }
 stall_numbers() {
-  [ "$transport" = fri ] && grep -m1 'max tick lateness' "$dir/sim.log"
+  if [ "$transport" = fri ]; then grep -m1 'max tick lateness' "$dir/sim.log"; else grep -m1 'largest gap' "$dir/sim.log"; fi
   grep -h '^coop-run: [0-9]* cycles' "$dir"/run*.log | sed 's/; logs in .*//'
+  local t
+  for t in "$dir"/runs/coop-run-*/ticks.csv; do
+    awk -F, 'NR > 1 && $18 > m { m = $18 } END { printf "coop-run latest cycle start %.1f ms late\n", m / 1000 }' "$t"
+  done
 }
 # an attempt faulted when the session failed on a faulted controller (the link's safe state)
 session_faulted() { grep -q 'session: FAILED.*faulted' "$dir/sim.log"; }
@@ -101,9 +124,11 @@ for try in 1 2 3; do
   fi
 done
 grep 'session:' "$dir/sim.log"
-[ "$rc_sim" -eq 0 ] || fail "the session failed (fri-robot-sim exit $rc_sim)"
+[ "$rc_sim" -eq 0 ] || fail "the session failed (the simulator's exit code $rc_sim)"
 [ "${rc_run[1]}" -eq 0 ] && [ "${rc_run[2]}" -eq 0 ] || fail "coop-run exited with ${rc_run[1]}, ${rc_run[2]}"
 grep -q "skill $dir/skill.coop loaded (2 repetitions learned)" "$dir/run2.log" || fail "the restart did not load the saved skill"
+grep -q "^ok save $dir/skill.coop (3 repetitions learned)$" "$dir/run2.log" ||
+  fail "save_skill_after_repetition did not save the third repetition"
 if [ "$transport" = fri ]; then
   grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run2.log" || fail "the second run did not end with friStop"
 fi

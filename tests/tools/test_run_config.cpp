@@ -154,8 +154,10 @@ TEST(RunConfig, TheTransportsSectionIsRequiredAndTheOthersRefused) {
   j = json::parse(R"({"transport": "cia402-ethercat", "ethercat": {"carrier": "pigeon"}})");
   CHECK(mentions(refused(j), "is not one of \"raw\", \"udp\""));
   j = fri_config();
-  j["save_skill_after_repetition"] = true;
-  CHECK(mentions(refused(j), "needs a 'skill_file'"));
+  j["save_skill_after_repetition"] = true;  // the skill file may come from the command line (coop-run checks it)
+  RunConfig c;
+  std::string error;
+  CHECK(config_from_json(j, c, error));
 }
 
 TEST(RunConfig, TheEthercatUdpCarrierTakesItsPortsAndDefaults) {

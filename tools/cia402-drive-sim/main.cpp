@@ -270,9 +270,26 @@ int serve(int argc, char** argv, const char* what) {
     tools::EthercatDriveSim sim(drives, carrier);
     drives.power_on();
     std::printf("serving 14 drives, EtherCAT-style over UDP 127.0.0.1:%u -> :%u\n", port, peer);
-    while (tools::monotonic_ns() < end && !session_over())
-      if (sim.poll(10'000'000) == Status::kWrongState) return finish(1);
-    return finish(0);
+    // The master sends a frame every cycle: a longer gap between two frames served means that one of the two
+    // processes did not run in time (printed at the end; the end-to-end tests read it)
+    std::uint64_t frames = 0;
+    std::int64_t last_frame_ns = 0, max_gap_ns = 0;
+    int rc = 0;
+    while (tools::monotonic_ns() < end && !session_over()) {
+      if (sim.poll(10'000'000) == Status::kWrongState) {
+        rc = 1;
+        break;
+      }
+      if (sim.frames_in() != frames) {
+        const std::int64_t now = tools::monotonic_ns();
+        if (frames > 0 && now - last_frame_ns > max_gap_ns) max_gap_ns = now - last_frame_ns;
+        frames = sim.frames_in();
+        last_frame_ns = now;
+      }
+    }
+    std::printf("coop-cia402-drive-sim: %llu frames served, largest gap between two %.3f ms\n",
+                static_cast<unsigned long long>(frames), double(max_gap_ns) * 1e-6);
+    return finish(rc);
   }
   if (!std::strcmp(what, "can-vcan")) {
     can::SocketCanCarrier b0, b1;

@@ -439,6 +439,10 @@ int main(int argc, char** argv) {
   coop::tools::run::RunConfig& cfg = prog.config;
   if (allow_non_rt) cfg.real_time.allow_non_rt = true;
   if (prog.skill_path.empty()) prog.skill_path = cfg.skill_file;
+  if (cfg.save_skill_after_repetition && prog.skill_path.empty()) {
+    std::fprintf(stderr, "coop-run: save_skill_after_repetition needs a skill file ('skill_file' or --skill)\n");
+    return 2;
+  }
   // the model (the default layout, with the configured grasp) and the controller
   BimanualModel model = make_default_bimanual_model();
   if (cfg.has_grasp) {

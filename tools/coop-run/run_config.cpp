@@ -306,9 +306,6 @@ bool config_from_json(const json& j, RunConfig& config, std::string& error) {
   good = good && top.text("log_dir", c.log_dir) && top.text("skill_file", c.skill_file) &&
          top.boolean("save_skill_after_repetition", c.save_skill_after_repetition);
   if (!good) return false;
-  if (c.save_skill_after_repetition && c.skill_file.empty()) {
-    return top.fail("'save_skill_after_repetition'", "needs a 'skill_file'");
-  }
   config = c;
   return true;
 }

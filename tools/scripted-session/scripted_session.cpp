@@ -369,7 +369,9 @@ bool Operator::demonstrate() {
     error_ = "stop: " + answer;
     return false;
   }
-  // the person holds the plate while the learning thread encodes (coop-sim: the co-worker steps on)
+  // the person holds the plate while the learning thread encodes (coop-sim: the co-worker steps on); coop-run's
+  // status may still say demonstrating just after the answer
+  if (!wait_state("demonstrating", 2.0, true)) return false;
   if (!wait_state("ready", 30.0, false)) return false;
   person_.robot_stopped();
   person_.request(PersonTask::kIdle);
@@ -395,6 +397,8 @@ bool Operator::repetition() {
   }
   const std::uint32_t index = next_repetition_++;
   person_.request(PersonTask::kGuide, index);
+  // coop-run's status is its console's last tick record: it may still say ready just after the answer
+  if (!wait_state("ready", 2.0, true)) return false;
   if (!wait_state("ready", scenario_.max_repetition_s, false)) return false;
   person_.robot_stopped();
   // the person keeps guiding for the dwell, then lets go (coop-sim: dwell_s after the controller is ready)

@@ -64,7 +64,9 @@ struct TickRecord {
   std::uint64_t cycle = 0;
   std::int64_t t_ns = 0;          ///< CLOCK_MONOTONIC when the measurement was read
   std::int64_t work_ns = 0;       ///< from the measurement read to the end of write
-  std::int64_t lateness_ns = 0;   ///< wake-up after the deadline (paced loops)
+  /// Paced loops: the wake-up after the deadline. Loops the port paces: how much longer than one period after
+  /// the previous cycle's start this cycle started (the robot's measurement came late, or this thread ran late).
+  std::int64_t lateness_ns = 0;
   ControllerState state = ControllerState::kIdle;
   Status status = Status::kOk;    ///< the tick's
   Status last_error = Status::kOk;  ///< the controller's last failure that changed its state (why it faulted)
