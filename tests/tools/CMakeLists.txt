@@ -37,7 +37,7 @@ find_package(nlohmann_json 3 QUIET)
 if(TARGET coop-run AND TARGET fri-robot-sim AND TARGET coop-sim AND TARGET coop_scripted_session AND
    NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   add_executable(compare_with_coop_sim compare_with_coop_sim.cpp)
-  target_link_libraries(compare_with_coop_sim PRIVATE nlohmann_json::nlohmann_json)
+  target_link_libraries(compare_with_coop_sim PRIVATE nlohmann_json::nlohmann_json coop_run_log coop::core)
   target_compile_options(compare_with_coop_sim PRIVATE -Wall -Wextra -Werror)
   add_test(NAME coop_run_session_end_to_end
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coop_run_session_end_to_end.sh fri $<TARGET_FILE:fri-robot-sim>
