@@ -29,7 +29,6 @@
 #include "coop/tools/cia402_drive_sim.hpp"
 #include "coop/tools/cli.hpp"
 #ifdef COOP_DRIVE_SIM_SESSION
-#include <memory>
 #include "coop/tools/scripted_session.hpp"
 #endif
 
@@ -204,24 +203,20 @@ int serve(int argc, char** argv, const char* what) {
     return 2;
   }
 #ifdef COOP_DRIVE_SIM_SESSION
-  namespace session = coop::tools::session;
-  experiment::Scenario scenario;
-  std::vector<session::SessionStep> steps;
-  std::unique_ptr<session::Person> person;
-  std::unique_ptr<session::Operator> operator_;
+  tools::session::SimulatorSession scripted;
   if (scenario_path != nullptr) {
     std::string why;
-    if (!session::load_scenario_file(scenario_path, scenario, why) || !session::parse_session(session_text, steps, why)) {
+    if (!scripted.load(scenario_path, session_text, socket_path, report_path, why)) {
       std::fprintf(stderr, "coop-cia402-drive-sim: %s\n", why.c_str());
       return 2;
     }
-    if (scenario.plant != "model") {
+    if (scripted.scenario().plant != "model") {
       std::fprintf(stderr, "coop-cia402-drive-sim: the drives move the model plant: the scenario's plant must be \"model\"\n");
       return 2;
     }
-    scene = experiment::scene_params(scenario);
+    scene = experiment::scene_params(scripted.scenario());
   }
-  auto session_over = [&] { return operator_ && operator_->finished(); };
+  auto session_over = [&] { return scripted.finished(); };
 #else
   if (scenario_path != nullptr) {
     std::fprintf(stderr, "coop-cia402-drive-sim: this build has no scripted sessions (coop-sim's library is missing)\n");
@@ -239,21 +234,13 @@ int serve(int argc, char** argv, const char* what) {
   tools::SimDrives drives(plant, pc.scaling, faults);
 #ifdef COOP_DRIVE_SIM_SESSION
   if (scenario_path != nullptr) {
-    person.reset(new session::Person);
-    if (!ok(person->configure(scenario, scene, experiment::controller_params(scenario).return_duration_s))) return 1;
-    drives.set_step_hook(&session::Person::hook, person.get());
-    operator_.reset(new session::Operator(*person, scenario, socket_path, steps));
-    operator_->start();
+    if (!ok(scripted.start(scene))) return 1;
+    drives.set_step_hook(&tools::session::SimulatorSession::hook, scripted.user());
   }
   // the session's end: the report, exit 3 when a step failed
   auto finish = [&](int rc) {
-    if (!operator_) return rc;
-    if (!operator_->finished()) std::printf("coop-cia402-drive-sim: the session did not end within --seconds\n");
-    if (report_path != nullptr && !operator_->write_report(report_path))
-      std::fprintf(stderr, "coop-cia402-drive-sim: cannot write %s\n", report_path);
-    const bool good = operator_->finished() && operator_->succeeded();
-    operator_.reset();
-    return rc != 0 ? rc : good ? 0 : 3;
+    const int session_rc = scripted.finish("coop-cia402-drive-sim");
+    return rc != 0 ? rc : session_rc;
   };
 #else
   auto finish = [](int rc) { return rc; };

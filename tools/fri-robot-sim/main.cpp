@@ -127,20 +127,19 @@ int main(int argc, char** argv) {
 
   hal::sim::SceneParams scene = hal::sim::default_scene();
 #ifdef COOP_FRI_SIM_SESSION
-  experiment::Scenario scenario;
-  std::vector<session::SessionStep> steps;
+  session::SimulatorSession scripted;
   if ((scenario_path != nullptr) != (session_text != nullptr) || (session_text != nullptr) != (socket_path != nullptr)) {
     std::fprintf(stderr, "fri-robot-sim: --scenario, --session and --control-socket go together\n");
     return 2;
   }
   if (scenario_path != nullptr) {
     std::string why;
-    if (!session::load_scenario_file(scenario_path, scenario, why) || !session::parse_session(session_text, steps, why)) {
+    if (!scripted.load(scenario_path, session_text, socket_path, report_path, why)) {
       std::fprintf(stderr, "fri-robot-sim: %s\n", why.c_str());
       return 2;
     }
-    scene = experiment::scene_params(scenario);
-    if (plant_name == nullptr) plant_name = scenario.plant.c_str();
+    scene = experiment::scene_params(scripted.scenario());
+    if (plant_name == nullptr) plant_name = scripted.scenario().plant.c_str();
   }
 #else
   if (scenario_path != nullptr || session_text != nullptr || socket_path != nullptr) {
@@ -178,14 +177,9 @@ int main(int argc, char** argv) {
   q0 << scene.model.q_home[0], scene.model.q_home[1];
   if (!ok(krc->reset(q0))) return 1;
 #ifdef COOP_FRI_SIM_SESSION
-  std::unique_ptr<session::Person> person;
-  std::unique_ptr<session::Operator> operator_;
   if (scenario_path != nullptr) {
-    person.reset(new session::Person);
-    if (!ok(person->configure(scenario, scene, experiment::controller_params(scenario).return_duration_s))) return 1;
-    krc->set_step_hook(&session::Person::hook, person.get());
-    operator_.reset(new session::Operator(*person, scenario, socket_path, steps));
-    operator_->start();  // before this thread asks for SCHED_FIFO: the operator is no real-time thread
+    if (!ok(scripted.start(scene))) return 1;  // before this thread asks for SCHED_FIFO
+    krc->set_step_hook(&session::SimulatorSession::hook, scripted.user());
   }
 #endif
   if (!request_realtime(80)) std::printf("fri-robot-sim: no SCHED_FIFO (not root): timing may suffer\n");
@@ -203,7 +197,7 @@ int main(int argc, char** argv) {
   krc->set_latency_sink(&record_round_trip, &trips);
   const std::uint64_t chunk = std::uint64_t(1.0 / cfg.cycle_s);
 #ifdef COOP_FRI_SIM_SESSION
-  auto session_over = [&] { return operator_ && operator_->finished(); };
+  auto session_over = [&] { return scripted.finished(); };
 #else
   auto session_over = [] { return false; };
 #endif
@@ -228,14 +222,7 @@ int main(int argc, char** argv) {
               trips.s.size(), 1e6 * percentile(trips.s, 0.5), 1e6 * percentile(trips.s, 0.99),
               1e6 * percentile(trips.s, 0.999), trips.s.empty() ? 0.0 : 1e6 * trips.s.back());
 #ifdef COOP_FRI_SIM_SESSION
-  if (operator_) {
-    if (!operator_->finished()) std::printf("fri-robot-sim: the session did not end within --seconds\n");
-    if (report_path != nullptr && !operator_->write_report(report_path))
-      std::fprintf(stderr, "fri-robot-sim: cannot write %s\n", report_path);
-    const bool good = operator_->finished() && operator_->succeeded();
-    operator_.reset();  // joins the operator's thread (it has ended, or ends at its next timeout)
-    if (!good) return 3;
-  }
+  if (const int rc = scripted.finish("fri-robot-sim"); rc != 0) return rc;
 #endif
   return 0;
 }

@@ -290,17 +290,32 @@ bool Operator::ask(const std::string& command, std::string& answer, int timeout_
   return true;
 }
 
+bool Operator::command(const char* word) {
+  std::string answer;
+  if (!ask(word, answer)) return false;
+  if (answer != std::string("ok ") + word) {
+    error_ = std::string(word) + ": " + answer;
+    return false;
+  }
+  return true;
+}
+
+bool Operator::status(std::string& answer) {
+  if (!ask("status", answer)) return false;
+  if (answer.rfind("ok status: faulted", 0) == 0) {
+    error_ = "coop-run faulted: " + answer;
+    return false;
+  }
+  return true;
+}
+
 /// Wait until coop-run's state is `state` (leave = false) or is no longer `state` (leave = true).
 bool Operator::wait_state(const char* state, double timeout_s, bool leave) {
   const std::string prefix = std::string("ok status: ") + state + ",";
   const auto t0 = Clock::now();
   std::string answer;
   while (seconds_since(t0) < timeout_s) {
-    if (!ask("status", answer)) return false;
-    if (answer.rfind("ok status: faulted", 0) == 0) {
-      error_ = "coop-run faulted: " + answer;
-      return false;
-    }
+    if (!status(answer)) return false;
     if ((answer.rfind(prefix, 0) == 0) != leave) return true;
     if (const char* e = person_.error(); *e) {
       error_ = std::string("the person: ") + e;
@@ -325,11 +340,7 @@ bool Operator::wait_person(bool (Person::*flag)() const noexcept, double timeout
     }
     if (Clock::now() - last_status >= std::chrono::milliseconds(kStatusPollMs)) {  // a fault ends the wait
       last_status = Clock::now();
-      if (!ask("status", answer)) return false;
-      if (answer.rfind("ok status: faulted", 0) == 0) {
-        error_ = "coop-run faulted: " + answer;
-        return false;
-      }
+      if (!status(answer)) return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(kPersonPollMs));
   }
@@ -354,21 +365,12 @@ bool Operator::wait_commanding(double timeout_s) {
 }
 
 bool Operator::demonstrate() {
-  std::string answer;
   if (!wait_commanding(30.0)) return false;
-  if (!ask("demonstrate", answer)) return false;
-  if (answer != "ok demonstrate") {
-    error_ = "demonstrate: " + answer;
-    return false;
-  }
+  if (!command("demonstrate")) return false;
   person_.request(PersonTask::kDemonstrate);
   say("demonstration started");
   if (!wait_person(&Person::demonstration_finished, scenario_.max_repetition_s, "finish the demonstration")) return false;
-  if (!ask("stop", answer)) return false;
-  if (answer != "ok stop") {
-    error_ = "stop: " + answer;
-    return false;
-  }
+  if (!command("stop")) return false;
   // the person holds the plate while the learning thread encodes (coop-sim: the co-worker steps on); coop-run's
   // status may still say demonstrating just after the answer
   if (!wait_state("demonstrating", 2.0, true)) return false;
@@ -380,21 +382,12 @@ bool Operator::demonstrate() {
 }
 
 bool Operator::repetition() {
-  std::string answer;
   if (!wait_commanding(30.0)) return false;
-  if (!ask("return", answer)) return false;
-  if (answer != "ok return") {
-    error_ = "return: " + answer;
-    return false;
-  }
+  if (!command("return")) return false;
   person_.request(PersonTask::kCarryBack);
   if (!wait_person(&Person::carried_back, person_.return_duration_s() + 10.0, "carry the plate back")) return false;
   if (!wait_state("ready", 5.0, false)) return false;  // the robot's return has ended too
-  if (!ask("repeat", answer)) return false;
-  if (answer != "ok repeat") {
-    error_ = "repeat: " + answer;
-    return false;
-  }
+  if (!command("repeat")) return false;
   const std::uint32_t index = next_repetition_++;
   person_.request(PersonTask::kGuide, index);
   // coop-run's status is its console's last tick record: it may still say ready just after the answer
@@ -472,6 +465,35 @@ bool Operator::write_report(const std::string& path) const {
   std::ofstream out(path);
   out << report_json();
   return bool(out);
+}
+
+// ------------------------------------------------------------------------------------- in a simulator's main
+
+bool SimulatorSession::load(const char* scenario_path, const char* steps, const char* socket_path,
+                            const char* report_path, std::string& why) {
+  if (!load_scenario_file(scenario_path, scenario_, why) || !parse_session(steps, steps_, why)) return false;
+  socket_path_ = socket_path;
+  report_path_ = report_path != nullptr ? report_path : "";
+  return true;
+}
+
+Status SimulatorSession::start(const hal::sim::SceneParams& scene) {
+  person_.reset(new Person);
+  const Status s = person_->configure(scenario_, scene, experiment::controller_params(scenario_).return_duration_s);
+  if (!ok(s)) return s;
+  operator_.reset(new Operator(*person_, scenario_, socket_path_, steps_));
+  operator_->start();
+  return Status::kOk;
+}
+
+int SimulatorSession::finish(const char* program) {
+  if (!operator_) return 0;
+  if (!operator_->finished()) std::printf("%s: the session did not end within --seconds\n", program);
+  if (!report_path_.empty() && !operator_->write_report(report_path_))
+    std::fprintf(stderr, "%s: cannot write %s\n", program, report_path_.c_str());
+  const bool good = operator_->finished() && operator_->succeeded();
+  operator_.reset();  // joins the operator's thread (it has ended, or ends at its next timeout)
+  return good ? 0 : 3;
 }
 
 }  // namespace coop::tools::session

@@ -22,15 +22,24 @@ std::string directory_of(const std::string& path) {
   return slash == 0 ? "/" : path.substr(0, slash);
 }
 
-}  // namespace
-
-bool ControlSocket::open(const std::string& path, std::string& why) {
-  close();
-  sockaddr_un address{};
+/// The UNIX socket address of `path`; false with the reason when it cannot hold it.
+bool unix_address(const std::string& path, sockaddr_un& address, std::string& why) {
+  address = sockaddr_un{};
   if (path.empty() || path.size() >= sizeof address.sun_path) {
     why = "the socket path must have 1.." + std::to_string(sizeof address.sun_path - 1) + " characters";
     return false;
   }
+  address.sun_family = AF_UNIX;
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  return true;
+}
+
+}  // namespace
+
+bool ControlSocket::open(const std::string& path, std::string& why) {
+  close();
+  sockaddr_un address;
+  if (!unix_address(path, address, why)) return false;
   const std::string dir = directory_of(path);
   struct stat ds {};
   if (::stat(dir.c_str(), &ds) != 0) {
@@ -54,8 +63,6 @@ bool ControlSocket::open(const std::string& path, std::string& why) {
     why = errno_text("socket");
     return false;
   }
-  address.sun_family = AF_UNIX;
-  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
   const mode_t old_mask = ::umask(0177);  // the file is created 0600
   const int bound = ::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address);
   ::umask(old_mask);
@@ -171,13 +178,8 @@ void ControlSocket::close() noexcept {
 
 bool ControlClient::connect(const std::string& path, std::string& why) {
   close();
-  sockaddr_un address{};
-  if (path.empty() || path.size() >= sizeof address.sun_path) {
-    why = "the socket path is empty or longer than " + std::to_string(sizeof address.sun_path - 1) + " bytes";
-    return false;
-  }
-  address.sun_family = AF_UNIX;
-  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  sockaddr_un address;
+  if (!unix_address(path, address, why)) return false;
   fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd_ < 0) {
     why = errno_text("socket");

@@ -17,6 +17,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -152,6 +153,10 @@ class Operator {
   void run();
   bool step(const SessionStep& s);
   bool ask(const std::string& command, std::string& answer, int timeout_ms = 5000);
+  /// Send `word` and require coop-run's "ok word"; else error() says what it answered.
+  bool command(const char* word);
+  /// Ask coop-run's status; a faulted controller is an error.
+  bool status(std::string& answer);
   bool connect(int timeout_ms);
   bool wait_state(const char* state, double timeout_s, bool leave);
   bool wait_commanding(double timeout_s);
@@ -172,6 +177,33 @@ class Operator {
   std::vector<std::string> log_;
   struct ClientHolder;
   ClientHolder* client_ = nullptr;
+};
+
+/// A simulator's session from its command line (--scenario, --session, --control-socket, --session-report):
+/// the scenario and steps, then the person on the simulator's plant and the operator's thread, then the report.
+class SimulatorSession {
+ public:
+  /// Read the scenario file and parse the steps; false with the reason. report_path may be null.
+  [[nodiscard]] bool load(const char* scenario_path, const char* steps, const char* socket_path,
+                          const char* report_path, std::string& why);
+  [[nodiscard]] const experiment::Scenario& scenario() const noexcept { return scenario_; }
+  /// The person on the plant built from `scene`, and the operator's thread started. Call it before the
+  /// simulator's thread asks for SCHED_FIFO: the operator is no real-time thread. Then install hook() with user()
+  /// as the plant-step hook.
+  [[nodiscard]] Status start(const hal::sim::SceneParams& scene);
+  static void hook(void* user, hal::sim::Plant& plant, std::uint64_t cycle) noexcept { Person::hook(user, plant, cycle); }
+  [[nodiscard]] void* user() noexcept { return person_.get(); }
+  [[nodiscard]] bool finished() const noexcept { return operator_ && operator_->finished(); }
+  /// End it: the report written, the operator's thread joined. 0 when every step succeeded, 3 when one failed or
+  /// the session did not end (said on standard output, prefixed with `program`).
+  [[nodiscard]] int finish(const char* program);
+
+ private:
+  experiment::Scenario scenario_;
+  std::vector<SessionStep> steps_;
+  std::string socket_path_, report_path_;
+  std::unique_ptr<Person> person_;
+  std::unique_ptr<Operator> operator_;
 };
 
 }  // namespace coop::tools::session
