@@ -456,3 +456,70 @@ TEST(Impedance, BadWrenchBoundsRatesAndDampingRatiosAreRefusedByName) {
   p.force_damping = static_cast<ForceModeDamping>(7);
   STRCMP_EQUAL("force_damping", invalid_parameter(p));
 }
+
+TEST(Impedance, FrictionCompensationAddsTheModelsSmoothFrictionAndIsOffByDefault) {
+  // The model's friction goes into the parameters (arm 1 then arm 2, the identified LWR-4 table).
+  const BimanualModel model = make_default_bimanual_model();
+  const ControlParams from_model = params_with_model_limits(model, unlimited());
+  for (int i = 0; i < 14; ++i) {
+    const lwr4::JointFriction f = lwr4::friction(std::size_t(i % 7));
+    DOUBLES_EQUAL(f.coulomb_Nm, from_model.friction_coulomb_Nm[i], 0);
+    DOUBLES_EQUAL(f.viscous_Nms, from_model.friction_viscous_Nms[i], 0);
+    CHECK(f.coulomb_Nm > 1 && f.viscous_Nms > 1);
+  }
+  DOUBLES_EQUAL(0.0, ControlParams{}.friction_compensation, 0);  // off unless asked for
+
+  test::Rng rng(41);
+  const Case c = random_case(rng);
+  Vec14 qd = c.qd;
+  qd[2] = 0.0;     // at rest: no Coulomb term (the smooth sign is 0)
+  qd[9] = 1e-3;    // inside the smoothing zone
+  ControlParams p = unlimited();  // the model's torque limits would clip: the sum is checked here
+  p.friction_coulomb_Nm = from_model.friction_coulomb_Nm;
+  p.friction_viscous_Nms = from_model.friction_viscous_Nms;
+  ControlData d0, d1;
+  ControlOutput off, on;
+  const Status s_off = control_tick(c.a1, c.a2, qd, c.ref, c.gains, p, d0, off);
+  CHECK(s_off == Status::kOk || s_off == Status::kIllConditioned);
+  CHECK(off.tau_friction.isZero(0));
+  p.friction_compensation = 0.6;
+  p.friction_smoothing_velocity_radps = 0.05;
+  const Status s_on = control_tick(c.a1, c.a2, qd, c.ref, c.gains, p, d1, on);
+  CHECK(s_on == s_off);
+  for (int i = 0; i < 14; ++i) {
+    const double expected = 0.6 * (p.friction_coulomb_Nm[i] * std::tanh(qd[i] / 0.05) + p.friction_viscous_Nms[i] * qd[i]);
+    DOUBLES_EQUAL(expected, on.tau_friction[i], 1e-12);
+    DOUBLES_EQUAL(off.tau[i] + expected, on.tau[i], 1e-9);
+    CHECK(on.tau_friction[i] * qd[i] >= 0);  // it pushes along the motion, as friction brakes it
+    // never more than the identified friction at this speed: the arm keeps at least its own passivity
+    CHECK(std::fabs(on.tau_friction[i]) <= p.friction_coulomb_Nm[i] + p.friction_viscous_Nms[i] * std::fabs(qd[i]));
+  }
+  DOUBLES_EQUAL(0.0, on.tau_friction[2], 0);
+  CHECK(std::fabs(on.tau_friction[9]) < 0.03 * p.friction_coulomb_Nm[9]);
+
+  // The safe fallback does not compensate.
+  Vec14 qd_bad = qd;
+  qd_bad[4] = NAN;
+  CHECK(control_tick(c.a1, c.a2, qd_bad, c.ref, c.gains, p, d1, on) == Status::kNonFinite);
+  CHECK(on.flags.fallback);
+  CHECK(on.tau_friction.isZero(0));
+}
+
+TEST(Impedance, FrictionCompensationOutsideItsRangeIsRefusedByName) {
+  for (double bad : {-0.1, 1.01, double(NAN), double(INFINITY)}) {
+    ControlParams p;
+    p.friction_compensation = bad;
+    STRCMP_EQUAL("friction_compensation", invalid_parameter(p));
+  }
+  for (double bad : {0.0, -1.0, double(NAN)}) {
+    ControlParams p;
+    p.friction_smoothing_velocity_radps = bad;
+    STRCMP_EQUAL("friction_smoothing_velocity_radps", invalid_parameter(p));
+  }
+  ControlParams p;
+  p.friction_coulomb_Nm[3] = -1;
+  STRCMP_EQUAL("friction_coulomb_Nm", invalid_parameter(p));
+  p = ControlParams{};
+  p.friction_viscous_Nms[12] = NAN;
+  STRCMP_EQUAL("friction_viscous_Nms", invalid_parameter(p));
+}

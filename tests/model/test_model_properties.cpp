@@ -101,6 +101,13 @@ TEST(ModelParameters, BadParametersAreRejectedAndPayloadKept) {
   m2.limits[3].q_min = m2.limits[3].q_max;
   CHECK(Status::kInvalidArgument == finalize_arm_model(m2));
   CHECK(!m2.finalized);
+  ArmModel m3 = lwr4::make_arm_model();  // the joint friction is part of the model and checked with it
+  DOUBLES_EQUAL(lwr4::friction(4).coulomb_Nm, m3.friction[4].coulomb_Nm, 0);
+  m3.friction[4].coulomb_Nm = -1;
+  CHECK(Status::kInvalidArgument == finalize_arm_model(m3));
+  m3.friction[4].coulomb_Nm = 1;
+  m3.friction[1].viscous_Nms = NAN;
+  CHECK(Status::kNonFinite == finalize_arm_model(m3));
   ArmData d;
   CHECK(Status::kWrongState == forward_kinematics(m2, d, Vec7::Zero()));
 }

@@ -37,7 +37,7 @@ const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check", "sloppy_scope",
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "zeta_sigma", "covariance_about_updated_mean", "K_rp", "K_aq", "K_rq", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "speed_switch", "force_damping", "damping_ratio", "k_ao", "eps",
-    "gamma1", "gamma2", "gamma3", "lambda", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "coworker_stiffness_Npm", "coworker_damping_Nspm",
+    "gamma1", "gamma2", "gamma3", "lambda", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
     "coworker_max_force_N", "coworker_grip", "coworker_placement", "release_phases",
     "goal_drift_m_per_repetition"};
 
@@ -78,6 +78,8 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "joint_limit_gain", s.joint_limit_gain, error) &&
       take(j, "joint_limit_zone_rad", s.joint_limit_zone_rad, error) &&
       take(j, "friction_scale", s.friction_scale, error) &&
+      take(j, "friction_compensation", s.friction_compensation, error) &&
+      take(j, "friction_smoothing_velocity_radps", s.friction_smoothing_velocity_radps, error) &&
       take(j, "coworker_stiffness_Npm", s.coworker_stiffness_Npm, error) &&
       take(j, "coworker_damping_Nspm", s.coworker_damping_Nspm, error) &&
       take(j, "coworker_max_force_N", s.coworker_max_force_N, error) &&
@@ -122,7 +124,9 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
     return false;
   }
   if (!(s.k_ao > 0) || !(s.eps > 0) || !(s.gamma1 > 0) || !(s.gamma2 > 0) || !(s.gamma3 > 0) || !(s.lambda > 0) ||
-      !(s.friction_scale >= 0) || !(s.coworker_stiffness_Npm > 0) || !(s.coworker_damping_Nspm >= 0) ||
+      !(s.friction_scale >= 0) || !(s.friction_compensation >= 0 && s.friction_compensation <= 1) ||
+      !(s.friction_smoothing_velocity_radps > 0) || !std::isfinite(s.friction_smoothing_velocity_radps) ||
+      !(s.coworker_stiffness_Npm > 0) || !(s.coworker_damping_Nspm >= 0) ||
       !(s.coworker_max_force_N > 0) || !(s.joint_limit_gain >= 0) || !std::isfinite(s.joint_limit_gain) ||
       !(s.joint_limit_zone_rad > 0 && s.joint_limit_zone_rad <= 1)) {
     error = "scenario value out of range (gains, gammas, friction, co-worker)";
@@ -196,6 +200,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"joint_limit_gain", s.joint_limit_gain},
                         {"joint_limit_zone_rad", s.joint_limit_zone_rad},
                         {"friction_scale", s.friction_scale},
+                        {"friction_compensation", s.friction_compensation},
+                        {"friction_smoothing_velocity_radps", s.friction_smoothing_velocity_radps},
                         {"coworker_stiffness_Npm", s.coworker_stiffness_Npm},
                         {"coworker_damping_Nspm", s.coworker_damping_Nspm},
                         {"coworker_max_force_N", s.coworker_max_force_N},
@@ -530,6 +536,8 @@ ControllerParams controller_params(const Scenario& sc) {
   p.stiffness.speed_form = sc.speed_switch == "relative" ? SpeedSwitchForm::kRelative : SpeedSwitchForm::kAbsolute;
   p.control.force_damping = sc.force_damping == "gains" ? ForceModeDamping::kGains : ForceModeDamping::kInertia;
   p.control.damping_ratio = sc.damping_ratio;
+  p.control.friction_compensation = sc.friction_compensation;
+  p.control.friction_smoothing_velocity_radps = sc.friction_smoothing_velocity_radps;
   // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
   p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;
   p.stiffness.k_az = sc.K_ap_initial;

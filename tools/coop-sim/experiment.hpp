@@ -80,7 +80,14 @@ struct Scenario {
   double joint_limit_gain = 100.0;
   double joint_limit_zone_rad = 0.35;
   // --- the scene ---
-  double friction_scale = 0.1;          ///< joint friction of the plant (JointExtras::friction_scale)
+  /// The plant's joint friction, a fraction of the bare LWR-4 joint's (JointExtras::friction_scale): 0.1 is
+  /// the LWR-4 behind KUKA's joint-torque loop (FRI), 1.0 drives in cyclic torque mode without one
+  /// (docs/simulation.md "Joint friction and armature").
+  double friction_scale = 0.1;
+  /// The fraction of that friction the controller compensates from its model (ControlParams::
+  /// friction_compensation, docs/control.md "Friction compensation"); 0: off.
+  double friction_compensation = 0.0;
+  double friction_smoothing_velocity_radps = 0.02;  ///< its smooth sign's velocity scale
   // --- the co-worker ---
   double preferred_duration_s = 6.0;    ///< T_pref
   double demo_slowness = 2.0;           ///< demonstration duration / T_pref

@@ -130,6 +130,7 @@ void fallback_torque(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14
     if (std::isfinite(qdot[i])) tau[i] -= params.fallback_damping[i] * qdot[i];
   }
   out.flags.fallback = true;
+  out.tau_friction.setZero();  // the safe state does not compensate friction
   out.D_ap.setZero();  // no impedance
   out.D_aq.setZero();
   out.D_rp.setZero();
@@ -351,6 +352,15 @@ Status control_tick(const ArmKinDyn& arm_1, const ArmKinDyn& arm_2, const Vec14&
   tau.tail<kArmJoints>().noalias() += arm_2.H * theta_0.tail<kArmJoints>();
   tau.head<kArmJoints>() += arm_1.h;
   tau.tail<kArmJoints>() += arm_2.h;
+  out.tau_friction.setZero();
+  if (params.friction_compensation > Scalar(0)) {
+    for (int i = 0; i < kJoints; ++i) {
+      out.tau_friction[i] = params.friction_compensation *
+                            (params.friction_coulomb_Nm[i] * std::tanh(qdot[i] / params.friction_smoothing_velocity_radps) +
+                             params.friction_viscous_Nms[i] * qdot[i]);
+    }
+    tau += out.tau_friction;
+  }
 
   // --- finiteness of the output, then limits ----------------------------------------------------------
   if (!all_finite(tau)) {
@@ -380,6 +390,13 @@ const char* invalid_parameter(const ControlParams& p) noexcept {
   if (!positive(p.max_absolute_moment_Nm)) return "max_absolute_moment_Nm";
   if (!positive(p.max_relative_force_N)) return "max_relative_force_N";
   if (!positive(p.max_relative_moment_Nm)) return "max_relative_moment_Nm";
+  if (!std::isfinite(p.friction_compensation) || !(p.friction_compensation >= Scalar(0)) ||
+      !(p.friction_compensation <= Scalar(1))) {
+    return "friction_compensation";
+  }
+  if (!positive(p.friction_smoothing_velocity_radps)) return "friction_smoothing_velocity_radps";
+  if (!all_finite(p.friction_coulomb_Nm) || !(p.friction_coulomb_Nm.array() >= Scalar(0)).all()) return "friction_coulomb_Nm";
+  if (!all_finite(p.friction_viscous_Nms) || !(p.friction_viscous_Nms.array() >= Scalar(0)).all()) return "friction_viscous_Nms";
   return nullptr;
 }
 
@@ -394,6 +411,8 @@ ControlParams params_with_model_limits(const BimanualModel& model, const Control
       const int i = int(config::kJointsPerArm * a + j);
       const Scalar limit = model.arm[a].limits[j].tau_max;
       if (std::isfinite(limit) && limit > Scalar(0) && limit < std::fabs(p.tau_max[i])) p.tau_max[i] = limit;
+      p.friction_coulomb_Nm[i] = model.arm[a].friction[j].coulomb_Nm;
+      p.friction_viscous_Nms[i] = model.arm[a].friction[j].viscous_Nms;
     }
   }
   return p;

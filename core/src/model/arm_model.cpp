@@ -95,6 +95,9 @@ Status finalize_arm_model(ArmModel& model) noexcept {
     if (!std::isfinite(l.q_min) || !std::isfinite(l.q_max) || !std::isfinite(l.qd_max) || !std::isfinite(l.tau_max))
       return Status::kNonFinite;
     if (!(l.q_min < l.q_max) || !(l.qd_max > Scalar(0)) || !(l.tau_max > Scalar(0))) return Status::kInvalidArgument;
+    const JointFriction& f = model.friction[i];
+    if (!std::isfinite(f.coulomb_Nm) || !std::isfinite(f.viscous_Nms)) return Status::kNonFinite;
+    if (!(f.coulomb_Nm >= Scalar(0)) || !(f.viscous_Nms >= Scalar(0))) return Status::kInvalidArgument;
   }
   if (!finite(model.base_b) || !finite(model.link7_to_flange) || !finite(model.flange_to_tcp) ||
       !model.gravity_b.allFinite())

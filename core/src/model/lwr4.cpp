@@ -55,7 +55,7 @@ constexpr JointFriction kFriction[config::kJointsPerArm] = {
 
 }  // namespace
 
-JointFriction friction(std::size_t joint) noexcept { return joint < config::kJointsPerArm ? kFriction[joint] : JointFriction{0, 0}; }
+JointFriction friction(std::size_t joint) noexcept { return joint < config::kJointsPerArm ? kFriction[joint] : JointFriction{}; }
 
 JointLimits joint_limits(std::size_t joint) noexcept {
   if (joint >= config::kJointsPerArm) return JointLimits{};
@@ -90,6 +90,7 @@ ArmModel make_arm_model() noexcept {
     model.link[i].com = Vec3(l.rx, l.ry, l.rz);
     model.link[i].inertia_com = Vec3(l.ixx, l.iyy, l.izz).asDiagonal();
     model.limits[i] = joint_limits(i);
+    model.friction[i] = friction(i);
   }
   model.link7_to_flange.p = Vec3(0, 0, kFlange_m);
   (void)finalize_arm_model(model);  // the table above is valid (tests/model checks finalized)

@@ -127,6 +127,18 @@ struct ControlParams {
   Scalar max_absolute_moment_Nm = Scalar(10);
   Scalar max_relative_force_N = Scalar(40);
   Scalar max_relative_moment_Nm = Scalar(10);
+  /// Beyond the paper: model-based joint friction compensation (docs/control.md "Friction compensation"),
+  ///   tau += friction_compensation (F_c tanh(theta' / friction_smoothing_velocity_radps) + F_v theta')
+  /// per joint, with F_c, F_v the model's ArmModel::friction (friction_coulomb_Nm, friction_viscous_Nms). It is
+  /// the fraction of the bare joint's friction that the robot leaves to this controller: 0 (off) for an arm
+  /// whose own joint-torque loop removes it (the LWR-4 under FRI), 1 for drives in cyclic torque mode without
+  /// one. In [0, 1]: compensating more than the identified friction would feed energy into the arm. The safe
+  /// fallback never compensates.
+  Scalar friction_compensation = Scalar(0);
+  Scalar friction_smoothing_velocity_radps = Scalar(0.02);  ///< the smooth sign's velocity scale [rad/s]
+  /// F_c [Nm] and F_v [Nm s/rad] per joint, arm 1 then arm 2: params_with_model_limits sets them from the model.
+  Vec14 friction_coulomb_Nm = Vec14::Zero();
+  Vec14 friction_viscous_Nms = Vec14::Zero();
 };
 
 /// Every bound and rate positive and finite (the rate limit may be 0: off), trigger_factor >= 1, the floor
@@ -162,6 +174,7 @@ struct ControlOutput {
   Vec12 xdd_c = Vec12::Zero(); ///< X_c'' of (24)-(27) (kForce: X_d'' + M_e^-1 (D e' + K e))
   Scalar lambda_min_scaled = Scalar(0);  ///< smallest eigenvalue of the scaled M_e^-1 (estimate on the cheap path)
   Vec12 wrench = Vec12::Zero(); ///< the impedance's task wrench after its bounds: [F_a m_a F_r m_r] [N, Nm]
+  Vec14 tau_friction = Vec14::Zero();  ///< the friction compensation in tau (before the limits) [Nm]
   /// The damping the tick applied per task block (the gains' D, or from the task inertia: ForceModeDamping).
   Mat3 D_ap = Mat3::Zero(), D_aq = Mat3::Zero(), D_rp = Mat3::Zero(), D_rq = Mat3::Zero();
   ControlFlags flags;
@@ -219,7 +232,8 @@ void reset_control_data(ControlData& data, const Vec14& tau_current) noexcept;
                                   const Vec14& qdot, const BimanualReference& reference, const ImpedanceGains& gains,
                                   const ControlParams& params, ControlData& data, ControlOutput& out) noexcept;
 
-/// params with tau_max set from the model's joint limits (arm 1 then arm 2).
+/// params with tau_max set from the model's joint limits and the friction compensation's F_c, F_v from the
+/// model's joint friction (arm 1 then arm 2).
 [[nodiscard]] ControlParams params_with_model_limits(const BimanualModel& model, const ControlParams& params) noexcept;
 
 /// The safe fallback torque alone: g (or the last finite g) - fallback_damping .* theta' (0 where theta' is

@@ -42,12 +42,21 @@ struct JointLimits {
   Scalar tau_max = 0;      ///< [Nm], symmetric
 };
 
+/// Coulomb and viscous friction of one joint as the bare joint has it (identified, no torque loop around it).
+struct JointFriction {
+  Scalar coulomb_Nm = 0;   ///< F_c [Nm]
+  Scalar viscous_Nms = 0;  ///< F_v [Nm s/rad]
+};
+
 struct ArmModel {
   static constexpr std::size_t kJoints = config::kJointsPerArm;
 
   std::array<DhJoint, kJoints> dh{};
   std::array<RigidBodyInertia, kJoints> link{};  ///< nominal link i+1 in link frame i+1 (payload excluded)
   std::array<JointLimits, kJoints> limits{};
+  /// Not in the dynamics (compute_arm_tick): the law's model-based friction compensation takes it from here
+  /// (ControlParams::friction_compensation) and a simulated plant adds it (scaled) to the arm.
+  std::array<JointFriction, kJoints> friction{};
   Pose base_b;           ///< link frame 0 in tau_b
   Pose link7_to_flange;  ///< flange in link frame 7
   Pose flange_to_tcp;    ///< TCP in the flange frame
@@ -63,7 +72,7 @@ struct ArmModel {
 };
 
 /// Checks the parameters (finite, masses >= 0, inertias symmetric PSD with the triangle inequality,
-/// rotations orthonormal, q_min < q_max, limits > 0) and computes the derived members.
+/// rotations orthonormal, q_min < q_max, limits > 0, friction >= 0) and computes the derived members.
 /// kInvalidArgument / kNonFinite on bad parameters; the model is then left unfinalized.
 [[nodiscard]] Status finalize_arm_model(ArmModel& model) noexcept;
 

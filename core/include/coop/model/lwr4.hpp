@@ -12,12 +12,10 @@ inline constexpr Scalar kUpperArm_m = Scalar(0.4);           ///< d_3
 inline constexpr Scalar kForearm_m = Scalar(0.39);           ///< d_5
 inline constexpr Scalar kFlange_m = Scalar(0.078);           ///< wrist centre to flange
 
-/// Joint-level Coulomb and viscous friction of the real arm (Jubien et al. 2014). Not in the controller's
-/// model: a simulated plant may add it so that the controller is tested against a plant that differs.
-struct JointFriction {
-  Scalar coulomb_Nm;
-  Scalar viscous_Nms;
-};
+using coop::JointFriction;
+/// Joint-level Coulomb and viscous friction of the bare arm joint (Jubien et al. 2014); make_arm_model puts it
+/// in ArmModel::friction. Not in the dynamics: the law may compensate a fraction of it, a simulated plant adds a
+/// fraction of it (docs/simulation.md "Joint friction and armature").
 [[nodiscard]] JointFriction friction(std::size_t joint) noexcept;
 
 /// Joint j's position, velocity and torque limits (SI units), the table every layer takes them from.
@@ -31,7 +29,7 @@ struct JointFriction {
 /// The velocity limits of one arm's joints [rad/s].
 [[nodiscard]] Vec7 velocity_limits() noexcept;
 
-/// One LWR-4 arm: DH, inertias, limits; base at the identity of tau_b, TCP = flange, no payload.
+/// One LWR-4 arm: DH, inertias, limits, joint friction; base at the identity of tau_b, TCP = flange, no payload.
 /// Finalized (finalize_arm_model has succeeded).
 [[nodiscard]] ArmModel make_arm_model() noexcept;
 
