@@ -82,3 +82,43 @@ TEST(SessionPerson, TheDemonstrationIsGuidedAndEachPhaseIsReportedWhenItEnds) {
   CHECK(r.human_peak_force_N <= scenario.coworker_max_force_N + 1e-9);
   CHECK(std::isfinite(r.final_error_m) && r.final_error_m > 0.1);  // the hole is far from the rod at the start
 }
+
+TEST_GROUP(DemonstrationEnd){};
+
+TEST(DemonstrationEnd, ACreepPausesTheRestAndOnlyARealMotionRestartsIt) {
+  using experiment::DemonstrationEnd;
+  const double dt = 0.001;
+  auto ticks_to_end = [&](DemonstrationEnd& e, double speed) {
+    int n = 0;
+    while (!e.step(true, speed, dt) && n < 100000) ++n;
+    return n + 1;
+  };
+  DemonstrationEnd e;
+  // the intention still on its way: never done, however still the plate is
+  for (int i = 0; i < 2000; ++i) CHECK(!e.step(false, 0.0, dt));
+  // at rest: done after kRest_s (500 periods, within one period of rounding)
+  const int at_rest = ticks_to_end(e, 0.001);
+  CHECK(at_rest >= 499 && at_rest <= 501);
+
+  // 0.3 s of rest, 0.2 s of creep at 6 mm/s (between the two speeds), then rest: the creep only pauses
+  e.reset();
+  for (int i = 0; i < 300; ++i) CHECK(!e.step(true, 0.002, dt));
+  for (int i = 0; i < 200; ++i) CHECK(!e.step(true, 0.006, dt));
+  const int after_creep = ticks_to_end(e, 0.002);
+  CHECK(after_creep >= 199 && after_creep <= 201);
+
+  // the same with a push at 12 mm/s: the rest begins again
+  e.reset();
+  for (int i = 0; i < 300; ++i) CHECK(!e.step(true, 0.002, dt));
+  CHECK(!e.step(true, 0.012, dt));
+  const int after_push = ticks_to_end(e, 0.002);
+  CHECK(after_push >= 499 && after_push <= 501);
+
+  // and when the intention moves again
+  e.reset();
+  for (int i = 0; i < 300; ++i) CHECK(!e.step(true, 0.002, dt));
+  CHECK(!e.step(false, 0.002, dt));
+  CHECK(ticks_to_end(e, 0.002) >= 499);
+  e.reset();  // a non-finite speed is no rest
+  for (int i = 0; i < 1000; ++i) CHECK(!e.step(true, NAN, dt));
+}

@@ -431,15 +431,11 @@ bool demonstrate(Rig& r, const Scenario& sc, CoWorker& cw, double& duration_s) {
     return false;
   }
   const double t0 = r.t;
-  // The person ends the demonstration once their intention has arrived and the plate has rested 0.5 s: the final
-  // placement push makes it creep near the 5 mm/s threshold, and a shorter rest would cut it or not by chance.
-  double still_s = 0;
+  DemonstrationEnd end;
   while (true) {
     if (!tick(r, &cw)) return false;
     rec.record(true);
-    const bool still = r.cw_out.finished && r.plant->state().plate_v_b.norm() < 0.005;
-    still_s = still ? still_s + kDt : 0.0;
-    if (still_s >= 0.5) break;
+    if (end.step(r.cw_out.finished, r.plant->state().plate_v_b.norm(), kDt)) break;
     if (r.t - t0 > sc.max_repetition_s) {
       r.error = "the demonstration did not end within max_repetition_s";
       return false;

@@ -22,9 +22,6 @@ namespace coop::tools::session {
 namespace {
 
 constexpr double kDt = config::kControlPeriod_s;
-/// coop-sim's demonstration ends once the intention arrived and the plate rested this long below kRestSpeed.
-constexpr double kDemonstrationRest_s = 0.5;
-constexpr double kRestSpeed_mps = 0.005;
 /// coop-sim's settling at the start after the return (experiment.cpp, return_to_start): at least kSettleMin
 /// ticks, until within kSettleDistance and below kSettleSpeed, at most kSettleMax ticks; then kLetGo ticks
 /// without the hand before the repetition starts.
@@ -102,7 +99,7 @@ void Person::begin(PersonTask task, std::uint32_t index, const hal::sim::PlantSt
   task_ = task;
   index_ = index;
   t_phase_s_ = 0;
-  still_s_ = 0;
+  demonstration_end_.reset();
   current_ = PersonPhaseResult{};
   current_.task = task;
   current_.index = index;
@@ -159,9 +156,9 @@ void Person::step(hal::sim::Plant& plant) noexcept {
         if (f > current_.human_peak_force_N) current_.human_peak_force_N = f;
       }
       if (task_ == PersonTask::kDemonstrate) {
-        const bool still = out_.finished && s.plate_v_b.norm() < kRestSpeed_mps;
-        still_s_ = still ? still_s_ + kDt : 0.0;
-        if (still_s_ >= kDemonstrationRest_s) demo_finished_.store(true, std::memory_order_release);
+        if (demonstration_end_.step(out_.finished, s.plate_v_b.norm(), kDt)) {  // coop-sim's rule
+          demo_finished_.store(true, std::memory_order_release);
+        }
       }
       break;
     }

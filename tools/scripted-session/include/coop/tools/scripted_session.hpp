@@ -104,7 +104,7 @@ class Person {
   PersonTask task_ = PersonTask::kIdle;
   std::uint32_t index_ = 0;
   double t_phase_s_ = 0;
-  double still_s_ = 0;
+  experiment::DemonstrationEnd demonstration_end_;
   Vec3 p_carry_from_b_ = Vec3::Zero();
   int settle_ticks_ = -1;  ///< carry back: ticks since the return's reference arrived; -1 before
   int let_go_ticks_ = -1;  ///< carry back: ticks since the person let go; -1 before
