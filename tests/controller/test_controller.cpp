@@ -18,10 +18,12 @@ using test::guide;
 
 // A big object (static storage in firmware; on the heap in this test to keep the stack small).
 std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false,
-                              StiffnessMode mode = StiffnessMode::kAcceleration) {
+                              StiffnessMode mode = StiffnessMode::kAcceleration,
+                              const LeadBoundParams& lead_bound = LeadBoundParams{}) {
   std::unique_ptr<Rig> r(new Rig);
   ControllerParams p;
   p.track_orientation_variance = track_orientation_variance;
+  p.lead_bound = lead_bound;
   p.control.mode = mode;  // kForce: the gains as N/m and N s/m, as the experiment runs them
   CHECK(ok(r->controller.init(r->plant.model, p)));
   (void)r->tick();
@@ -66,7 +68,7 @@ int cooperate(Rig& r, Human human, std::size_t* worst_work = nullptr) {
     if (worst_work) *worst_work = std::max(*worst_work, r.work);
     CHECK(r.out.tau.allFinite());
     if (r.controller.state() == ControllerState::kFaulted) {
-      printf("faulted at tick %d: %s, tick status %s\n", ticks, to_string(r.controller.last_error()), to_string(r.out.status));
+      printf("faulted at tick %d: %s, tick status %s (nu %g x %g lead %g g %g)\n", ticks, to_string(r.controller.last_error()), to_string(r.out.status), r.out.nu, r.out.x, r.out.command_lead_m, r.out.phase_rate_factor);
       FAIL("faulted");
     }
     ++ticks;
@@ -228,6 +230,48 @@ TEST(Controller, HoldingBackSlowsTheRepetitionAndTheNextOneIsLonger) {
   // the learned speed profile now replays slower with nobody pushing
   const int next_ticks = cooperate(*r, [](Rig&) { return Vec3(Vec3::Zero()); });
   CHECK(next_ticks > free_ticks + 100);
+}
+
+TEST(Controller, WithTheLeadBoundTheCommandWaitsForAPersonWhoHoldsBack) {
+  // the same person twice: from 30 % of the path on, holds the plate back for 1.5 s against the command's
+  // direction; (38) alone lets the command run ahead by up to ln(nu_max) / lambda, the lead bound stops it
+  // near stop_lead_m
+  int held = 0;
+  Vec3 direction = Vec3::Zero();
+  auto hold_back = [&](Rig& rr) {
+    const double progress = std::log(1.0 / rr.out.x) / config::kAlphaX;
+    const Vec3 v = rr.out.reference.absolute.v;
+    if (progress > 0.3 && held == 0 && v.norm() > 1e-3) direction = v.normalized();
+    const bool holding = progress > 0.3 && held < 1500;
+    if (holding) ++held;
+    return Vec3(holding ? Vec3(-25.0 * direction) : Vec3(Vec3::Zero()));
+  };
+  double lead_max[2] = {0, 0}, rate_min[2] = {1, 1};
+  int ticks[2] = {0, 0};
+  for (int bounded = 0; bounded < 2; ++bounded) {
+    held = 0;
+    LeadBoundParams lb;
+    if (bounded) {
+      lb.free_lead_m = 0.008;
+      lb.stop_lead_m = 0.015;
+    }
+    auto r = make_rig(false, StiffnessMode::kAcceleration, lb);
+    demonstrate(*r);
+    go_back(*r);
+    ticks[bounded] = cooperate(*r, [&](Rig& rr) {
+      lead_max[bounded] = std::max(lead_max[bounded], rr.out.command_lead_m);
+      rate_min[bounded] = std::min(rate_min[bounded], rr.out.phase_rate_factor);
+      return hold_back(rr);
+    });
+  }
+  printf("\n  held back: lead %.1f mm (38) alone, %.1f mm bounded (g >= %.3f); %d / %d ticks\n", 1e3 * lead_max[0],
+         1e3 * lead_max[1], rate_min[1], ticks[0], ticks[1]);
+  DOUBLES_EQUAL(1.0, rate_min[0], 0);  // off: the command never waits
+  CHECK(lead_max[0] > 0.022);           // (38) alone runs away from the person (27 mm measured)
+  // bounded: within the stopping lead, plus what the floor g = 0.01 lets the command creep in the 1.5 s (< 1 mm)
+  CHECK(lead_max[1] < 0.015 + 0.001);
+  CHECK(rate_min[1] < 0.1);             // the phase really stopped for a while
+  CHECK(ticks[1] > ticks[0]);           // the command waited, so the repetition took longer
 }
 
 TEST(Controller, NonFiniteMeasurementFaultsWithSafeTorques) {

@@ -37,7 +37,7 @@ const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check", "sloppy_scope",
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "zeta_sigma", "covariance_about_updated_mean", "K_rp", "K_aq", "K_rq", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "speed_switch", "force_damping", "damping_ratio", "k_ao", "eps",
-    "gamma1", "gamma2", "gamma3", "lambda", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
+    "gamma1", "gamma2", "gamma3", "lambda", "free_lead_m", "stop_lead_m", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
     "coworker_max_force_N", "coworker_grip", "coworker_placement", "release_phases",
     "goal_drift_m_per_repetition"};
 
@@ -75,6 +75,7 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "damping_ratio", s.damping_ratio, error) &&
       take(j, "k_ao", s.k_ao, error) && take(j, "eps", s.eps, error) && take(j, "gamma1", s.gamma1, error) &&
       take(j, "gamma2", s.gamma2, error) && take(j, "gamma3", s.gamma3, error) && take(j, "lambda", s.lambda, error) &&
+      take(j, "free_lead_m", s.free_lead_m, error) && take(j, "stop_lead_m", s.stop_lead_m, error) &&
       take(j, "joint_limit_gain", s.joint_limit_gain, error) &&
       take(j, "joint_limit_zone_rad", s.joint_limit_zone_rad, error) &&
       take(j, "friction_scale", s.friction_scale, error) &&
@@ -130,6 +131,11 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       !(s.coworker_max_force_N > 0) || !(s.joint_limit_gain >= 0) || !std::isfinite(s.joint_limit_gain) ||
       !(s.joint_limit_zone_rad > 0 && s.joint_limit_zone_rad <= 1)) {
     error = "scenario value out of range (gains, gammas, friction, co-worker)";
+    return false;
+  }
+  if (!std::isfinite(s.free_lead_m) || !std::isfinite(s.stop_lead_m) ||
+      !(s.free_lead_m == 0 || (s.free_lead_m > 0 && s.stop_lead_m > s.free_lead_m))) {
+    error = "free_lead_m must be 0 (off) or positive and below stop_lead_m";
     return false;
   }
   if (s.repetitions < 1 || s.repetitions > 1000 || s.max_relearn_repetitions < 0 || s.max_relearn_repetitions > 100) {
@@ -197,6 +203,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"gamma2", s.gamma2},
                         {"gamma3", s.gamma3},
                         {"lambda", s.lambda},
+                        {"free_lead_m", s.free_lead_m},
+                        {"stop_lead_m", s.stop_lead_m},
                         {"joint_limit_gain", s.joint_limit_gain},
                         {"joint_limit_zone_rad", s.joint_limit_zone_rad},
                         {"friction_scale", s.friction_scale},
@@ -221,6 +229,8 @@ nlohmann::json summary_json(const ExperimentResult& r) {
                     {"learned_goal_error_m", x.learned_goal_error_m},
                     {"human_effort_Ns", x.human_effort_Ns},
                     {"human_peak_force_N", x.human_peak_force_N},
+                    {"max_command_lead_m", x.max_command_lead_m},
+                    {"min_phase_rate_factor", x.min_phase_rate_factor},
                     {"stiffness_orthogonal_precise_Npm", x.stiffness_orthogonal_precise_Npm},
                     {"stiffness_orthogonal_free_Npm", x.stiffness_orthogonal_free_Npm},
                     {"stiffness_orthogonal_min_final_approach_Npm", x.stiffness_orthogonal_min_final_approach_Npm},
@@ -533,6 +543,8 @@ ControllerParams controller_params(const Scenario& sc) {
   p.control.force_damping = sc.force_damping == "gains" ? ForceModeDamping::kGains : ForceModeDamping::kInertia;
   p.control.damping_ratio = sc.damping_ratio;
   p.control.friction_compensation = sc.friction_compensation;
+  p.lead_bound.free_lead_m = sc.free_lead_m;
+  p.lead_bound.stop_lead_m = sc.stop_lead_m;
   p.control.friction_smoothing_velocity_radps = sc.friction_smoothing_velocity_radps;
   // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
   p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;

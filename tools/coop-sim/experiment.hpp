@@ -75,6 +75,10 @@ struct Scenario {
   double eps = 1.0e-5;                  ///< epsilon of (34) [m^2]
   double gamma1 = 0.4, gamma2 = 0.2, gamma3 = 0.02;  ///< (36), docs/adaptation.md
   double lambda = 15.0;                 ///< (38) [1/m]
+  /// Beyond the paper: the command waits for a person who holds back (LeadBoundParams; docs/adaptation.md
+  /// "A command that waits for the person"): free lead and stopping lead [m]; free_lead_m 0: off.
+  double free_lead_m = 0.0;
+  double stop_lead_m = 0.06;
   /// Beyond the paper: null-space joint-limit avoidance (core/include/coop/control/joint_limits.hpp), gain
   /// [Nm/rad] and zone [rad] before each limit; gain 0: off.
   double joint_limit_gain = 100.0;
@@ -171,6 +175,8 @@ struct RepetitionResult {
   double learned_goal_error_m = 0;        ///< the updated skill's goal (hole) to the rod axis
   double human_effort_Ns = 0;             ///< integral of |F_h| over the robot's motion (Cooperating, Adapting)
   double human_peak_force_N = 0;
+  double max_command_lead_m = 0;          ///< largest lead of the command over the plate while Cooperating
+  double min_phase_rate_factor = 1;       ///< smallest g of the lead bound (1: the command never waited)
   double stiffness_orthogonal_precise_Npm = 0;  ///< mean (k_n + k_b)/2 over the precision segments
   double stiffness_orthogonal_free_Npm = 0;     ///< the same over free transport
   double stiffness_orthogonal_min_final_approach_Npm = 0;  ///< min(k_n, k_b) over the approach segment

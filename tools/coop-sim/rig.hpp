@@ -118,6 +118,8 @@ class Recorder {
         sample.hold_back = rig_.cw_out.hold_back;
         profile_.push_back(sample);
       }
+      max_lead_ = std::max(max_lead_, double(o.command_lead_m));
+      min_rate_ = std::min(min_rate_, double(o.phase_rate_factor));
       tangent_sum_ += o.k_path(2);
       ++tangent_n_;
       // across-path deviation from the skill's path: the n and b components of p_a - p_d
@@ -170,6 +172,8 @@ class Recorder {
   void fill(RepetitionResult& r) const {
     r.human_effort_Ns = effort_;
     r.human_peak_force_N = peak_;
+    r.max_command_lead_m = max_lead_;
+    r.min_phase_rate_factor = min_rate_;
     r.stiffness_orthogonal_precise_Npm = precise_n_ ? precise_sum_ / double(precise_n_) : 0.0;
     r.stiffness_orthogonal_free_Npm = free_n_ ? free_sum_ / double(free_n_) : 0.0;
     r.stiffness_orthogonal_min_final_approach_Npm = std::isfinite(min_approach_) ? min_approach_ : 0.0;
@@ -193,6 +197,7 @@ class Recorder {
   std::ofstream file_;
   std::uint64_t count_ = 0;
   double effort_ = 0, peak_ = 0;
+  double max_lead_ = 0, min_rate_ = 1;
   double precise_sum_ = 0, free_sum_ = 0, tangent_sum_ = 0;
   std::uint64_t precise_n_ = 0, free_n_ = 0, tangent_n_ = 0;
   double effort_along_ = 0, effort_across_ = 0;

@@ -36,7 +36,7 @@ const char* to_string(ArmLink link) noexcept {
 Status validate(const ControllerParams& p) noexcept {
   if (!std::isfinite(p.zeta) || p.zeta < Scalar(0) || p.zeta > Scalar(1)) return Status::kInvalidArgument;
   if (!std::isfinite(p.zeta_sigma) || p.zeta_sigma < Scalar(0) || p.zeta_sigma > Scalar(1)) return Status::kInvalidArgument;
-  if (!ok(validate(p.stiffness)) || !ok(validate(p.speed))) return Status::kInvalidArgument;
+  if (!ok(validate(p.stiffness)) || !ok(validate(p.speed)) || !ok(validate(p.lead_bound))) return Status::kInvalidArgument;
   if (!(p.demo_absolute_damping >= 0) || !(p.return_duration_s > 0) || !(p.settle_speed > 0)) {
     return Status::kInvalidArgument;
   }
@@ -119,6 +119,7 @@ Status Controller::start_repetition() noexcept {
   CooperationData& c = data_.cooperation;
   c.sampler.reset(model_.params.dmp.alpha_x);
   reset(c.speed);
+  reset(c.lead);
   reset_from(c.stiffness, model_.params.stiffness, data_.applied.K_ap);
   // The path frame and the tangent of (38) start from the DMP's first non-zero velocity: from rest, v(dt) has
   // the direction of z'(0) = alpha_z (beta_z (g_p - p) - 0) + f_p(x) (2).
@@ -317,6 +318,8 @@ void Controller::fill_output(const ControlOutput& co, const ControllerInput& in,
   out.x = moving ? data_.running.absolute_out.x : data_.running.absolute_state.x;
   out.nu = data_.running.absolute_out.nu;
   out.v_a = k.v_a;
+  out.command_lead_m = data_.cooperation.lead.lead_m;
+  out.phase_rate_factor = data_.state == ControllerState::kCooperating ? data_.cooperation.lead.rate_factor : Scalar(1);
   out.R_bp = k.frame.R_bp;
   out.K_ap = data_.applied.K_ap;
   out.D_ap = co.D_ap;

@@ -53,7 +53,10 @@ bool step_cooperation(const ControllerModel& m, ControllerData& d) noexcept {
     nu = update_speed(c.speed, p.speed, c.t_prev, c.p_al_prev, d.measured.task.p_a, nu_l, p.control.dt, s);
     if (!ok(s)) nu = nu_l;
   }
-  if (!step_motion(m, d, nu)) return false;
+  // the command waits for a person who holds back (beyond the paper; off: g = 1)
+  Status lead_status = Status::kOk;
+  const Scalar g = update_lead_bound(c.lead, p.lead_bound, c.sampler, c.p_al_prev, d.measured.task.p_a, lead_status);
+  if (!step_motion(m, d, nu / g)) return false;
   // line 11: sample at phase x
   const DmpOutput& a = d.running.absolute_out;
   PhaseTick sample;
@@ -62,7 +65,7 @@ bool step_cooperation(const ControllerModel& m, ControllerData& d) noexcept {
   sample.q_l = a.q;
   sample.p_m = d.measured.task.p_a;
   sample.q_m = same_hemisphere(d.measured.task.q_a, a.q);
-  sample.nu = a.nu;
+  sample.nu = nu;  // (38)'s value: the wait of the lead bound is not learned
   const Status added = c.sampler.add(sample);
   if (!ok(added)) d.last_error = added;
   if (c.sampler.complete()) {  // x passed x_min: lines 12-13 by the background from now on

@@ -51,6 +51,8 @@ struct ControllerOutput {
   Scalar x = 1.0;                            ///< phase
   Scalar nu = 1.0;                           ///< speed scaling used this tick
   Scalar v_a = 0.0;                          ///< commanded absolute speed |p_a,l'| [m/s]
+  Scalar command_lead_m = 0.0;               ///< the command's lead over the plate along the path (lead_bound.hpp)
+  Scalar phase_rate_factor = 1.0;            ///< g of the lead bound this tick (1: the command does not wait)
   Mat3 R_bp = Mat3::Identity();              ///< path frame [n b t] in tau_b
   Mat3 K_ap = Mat3::Identity();              ///< absolute positional stiffness in tau_b
   Mat3 D_ap = Mat3::Identity();              ///< absolute positional damping the law applied, in tau_b

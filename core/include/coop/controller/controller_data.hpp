@@ -77,6 +77,7 @@ struct DemonstrationData {
 struct CooperationData {
   StiffnessState stiffness{};
   SpeedState speed{};
+  LeadBoundState lead{};                   ///< the command's lead over the plate (lead_bound.hpp)
   PhaseSampler sampler{};
   Vec3 p_al_prev = Vec3::Zero();           ///< the last commanded absolute position (for (38))
   Vec3 t_prev = Vec3::UnitZ();             ///< the last path tangent (for (38))

@@ -2,6 +2,7 @@
 // Algorithm 1, and what the paper leaves to the implementation (demonstration damping, return, settling).
 #pragma once
 
+#include "coop/adapt/lead_bound.hpp"
 #include "coop/adapt/speed.hpp"
 #include "coop/adapt/stiffness.hpp"
 #include "coop/control/impedance.hpp"
@@ -19,6 +20,9 @@ struct ControllerParams {
   JointLimitAvoidance joint_limits{Scalar(0.35), Scalar(100)};
   StiffnessParams stiffness;       ///< (33)-(37)
   SpeedParams speed;               ///< (38)
+  /// Beyond the paper (off by default: free_lead_m = 0): the command waits for a person who holds back
+  /// (coop/adapt/lead_bound.hpp, docs/adaptation.md "A command that waits for the person").
+  LeadBoundParams lead_bound;
   DmpGains dmp;                    ///< alpha_z, beta_z, alpha_x
   Scalar zeta = 0.4;               ///< learning factor of (30)-(32), paper: 0.4
   /// Beyond the paper (docs/adaptation.md "A covariance that forgets a task change"): the forgetting factor of

@@ -1,0 +1,51 @@
+// Beyond the paper (docs/adaptation.md "A command that waits for the person"): a bound on how far the command
+// may run ahead of the person along the path. (38) alone slows the command by at most nu_max when the person
+// holds back, so the command keeps moving away from them (up to ln(nu_max) / lambda ahead, about 9 cm with the
+// defaults) into a part of the path they have not reached.
+//
+// The plate's place on the path is its projection onto the part of the path this repetition has commanded so
+// far (the sampler's grid points p_a,l(x_k), k < filled): the nearest grid point, found by a forward search
+// that starts at the last one. Its lead is the distance from there to the command, |p_a,l(x) - p_a,l(x_k)|.
+// The phase rate is multiplied by
+//   g(lead) = 1                          for lead <= free_lead_m
+//           = 1 - smooth((lead - free) / (stop - free))   in between (smooth: the minimum-jerk blend)
+//           = 0                          for lead >= stop_lead_m
+// floored at min_rate_factor, i.e. the tick integrates the SS-DMPs with nu / max(g, min_rate_factor). The
+// value (38) stores for learning stays its own nu: the bound makes the command wait, it does not teach the skill.
+#pragma once
+
+#include <cstddef>
+
+#include "coop/adapt/phase_samples.hpp"
+#include "coop/math/types.hpp"
+#include "coop/status.hpp"
+
+namespace coop {
+
+struct LeadBoundParams {
+  Scalar free_lead_m = 0;       ///< 0: off (the paper's (38) alone); else the lead up to which g = 1 [m]
+  Scalar stop_lead_m = 0.06;    ///< g = 0 from this lead on [m] (> free_lead_m)
+  Scalar min_rate_factor = Scalar(0.01);  ///< floor of g: the phase never stops exactly (in (0, 1])
+  /// Grid points the projection may move forward per tick: bounded work (the command crosses at most ~5 a tick).
+  std::size_t max_search_points = 32;
+};
+
+/// kInvalidArgument unless free_lead_m is 0 (off) or 0 < free_lead_m < stop_lead_m, all finite,
+/// min_rate_factor in (0, 1] and max_search_points >= 1.
+[[nodiscard]] Status validate(const LeadBoundParams& params) noexcept;
+
+struct LeadBoundState {
+  std::size_t k = 0;        ///< the grid point nearest the plate (the search starts here)
+  Scalar lead_m = 0;        ///< the last tick's lead [m]
+  Scalar rate_factor = 1;   ///< the last tick's g, floored
+};
+
+inline void reset(LeadBoundState& state) noexcept { state = LeadBoundState{}; }
+
+/// One tick: the plate's measured position p_am and the command p_al (both tau_b); returns g (floored; 1 when
+/// off or when no grid point is filled yet). The lead is measured also when off (state.lead_m, for the log). Non-finite input keeps the state and returns 1 with kNonFinite.
+[[nodiscard]] Scalar update_lead_bound(LeadBoundState& state, const LeadBoundParams& params,
+                                       const PhaseSampler& sampler, const Vec3& p_al, const Vec3& p_am,
+                                       Status& status) noexcept;
+
+}  // namespace coop

@@ -1,0 +1,57 @@
+#include "coop/adapt/lead_bound.hpp"
+
+#include <cmath>
+
+namespace coop {
+
+Status validate(const LeadBoundParams& p) noexcept {
+  const bool finite = std::isfinite(p.free_lead_m) && std::isfinite(p.stop_lead_m) && std::isfinite(p.min_rate_factor);
+  const bool off = p.free_lead_m == Scalar(0);
+  const bool bounds = off || (p.free_lead_m > Scalar(0) && p.stop_lead_m > p.free_lead_m);
+  const bool good = finite && bounds && p.min_rate_factor > Scalar(0) && p.min_rate_factor <= Scalar(1) &&
+                    p.max_search_points >= 1;
+  return good ? Status::kOk : Status::kInvalidArgument;
+}
+
+Scalar update_lead_bound(LeadBoundState& s, const LeadBoundParams& p, const PhaseSampler& sampler, const Vec3& p_al,
+                         const Vec3& p_am, Status& status) noexcept {
+  status = Status::kOk;
+  if (!p_al.allFinite() || !p_am.allFinite()) {
+    status = Status::kNonFinite;
+    s.rate_factor = Scalar(1);
+    return s.rate_factor;
+  }
+  const std::size_t filled = sampler.filled();
+  if (filled == 0) {
+    s.lead_m = Scalar(0);
+    s.rate_factor = Scalar(1);
+    return s.rate_factor;
+  }
+  if (s.k >= filled) s.k = filled - 1;
+  // forward search from the last projection: the nearest of the next max_search_points grid points
+  std::size_t best = s.k;
+  Scalar best_d2 = (sampler.mean(best).p_l - p_am).squaredNorm();
+  const std::size_t end = (filled - s.k > p.max_search_points + 1) ? s.k + p.max_search_points + 1 : filled;
+  for (std::size_t k = s.k + 1; k < end; ++k) {
+    const Scalar d2 = (sampler.mean(k).p_l - p_am).squaredNorm();
+    if (d2 <= best_d2) {
+      best_d2 = d2;
+      best = k;
+    }
+  }
+  s.k = best;
+  s.lead_m = (p_al - sampler.mean(best).p_l).norm();
+  Scalar g = Scalar(1);  // off (free_lead_m 0): the lead is measured for the log, the command never waits
+  if (p.free_lead_m <= Scalar(0)) {
+    g = Scalar(1);
+  } else if (s.lead_m >= p.stop_lead_m) {
+    g = Scalar(0);
+  } else if (s.lead_m > p.free_lead_m) {
+    const Scalar u = (s.lead_m - p.free_lead_m) / (p.stop_lead_m - p.free_lead_m);
+    g = Scalar(1) - u * u * u * (Scalar(10) - Scalar(15) * u + Scalar(6) * u * u);  // minimum-jerk blend
+  }
+  s.rate_factor = g < p.min_rate_factor ? p.min_rate_factor : g;
+  return s.rate_factor;
+}
+
+}  // namespace coop
