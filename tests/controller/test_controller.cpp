@@ -19,11 +19,12 @@ using test::guide;
 // A big object (static storage in firmware; on the heap in this test to keep the stack small).
 std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false,
                               StiffnessMode mode = StiffnessMode::kAcceleration,
-                              const LeadBoundParams& lead_bound = LeadBoundParams{}) {
+                              const LeadBoundParams& lead_bound = LeadBoundParams{}, bool goal_from_settled_pose = true) {
   std::unique_ptr<Rig> r(new Rig);
   ControllerParams p;
   p.track_orientation_variance = track_orientation_variance;
   p.lead_bound = lead_bound;
+  p.goal_from_settled_pose = goal_from_settled_pose;
   p.control.mode = mode;  // kForce: the gains as N/m and N s/m, as the experiment runs them
   CHECK(ok(r->controller.init(r->plant.model, p)));
   (void)r->tick();
@@ -186,16 +187,29 @@ TEST(Controller, DemonstrationEncodingCooperationAdaptationInTheForceMode) {
 // (30) with a real deviation: the person pushes the plate sideways with a constant force through the whole
 // repetition (centimetres of deviation); the re-encoded goal is exactly
 // p_a,l + zeta (p_a,m - p_a,l) of the last grid point, a move of zeta times the centimetres measured.
-void goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode mode) {
-  auto r = make_rig(false, mode);
+void goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode mode, bool goal_from_settled_pose) {
+  auto r = make_rig(false, mode, LeadBoundParams{}, goal_from_settled_pose);
   demonstrate(*r);
   go_back(*r);
   const Vec3 g_before = r->controller.skill().absolute.g_p;
-  // a push of centimetres in either mode: 2 N against ~100 N/m, 20 N against ~100 1/s^2 times M_e
+  // a push of centimetres in either mode: 2 N against ~100 N/m, 20 N against ~100 1/s^2 times M_e; with the
+  // settled pose the person pushes twice as hard once the phase has ended, so the plate settles elsewhere
   const double push_N = mode == StiffnessMode::kForce ? 2.0 : 20.0;
-  (void)cooperate(*r, [&](Rig&) { return Vec3(0, push_N, 0); });
+  bool posted = false;
+  Vec3 p_settled = Vec3::Zero();
+  (void)cooperate(*r, [&](Rig& rr) {
+    if (!posted && rr.out.state == ControllerState::kAdapting && rr.out.learning_pending) {
+      posted = true;  // the tick that posted the update: its measured pose is the goal sample
+      p_settled = rr.out.task.p_a;
+    }
+    const bool after_x_min = rr.out.state == ControllerState::kAdapting;
+    return Vec3(0, (goal_from_settled_pose && after_x_min ? 2.0 : 1.0) * push_N, 0);
+  });
+  CHECK(posted);
   const PhaseBinMean& last = r->controller.sampler().mean(PhaseSampler::kBins - 1);
-  const Vec3 delta_p = last.p_m - last.p_l;
+  const Vec3 p_goal_sample = goal_from_settled_pose ? p_settled : last.p_m;
+  if (goal_from_settled_pose) CHECK((p_settled - last.p_m).norm() > 0.002);  // the settling moved the plate
+  const Vec3 delta_p = p_goal_sample - last.p_l;
   CHECK(delta_p.norm() > 0.005);
   const Vec3 expected_goal = last.p_l + r->controller.params().zeta * delta_p;
   COOP_CHECK_NEAR_MAT(expected_goal, r->controller.skill().absolute.g_p, 1e-9);
@@ -203,15 +217,22 @@ void goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode mode) {
 }
 
 TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviation) {
-  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kAcceleration);
+  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kAcceleration, false);
 }
 
 TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviationInTheForceMode) {
-  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kForce);
+  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kForce, false);
+}
+
+TEST(Controller, TheGoalMovesByZetaTowardWhereThePlateSettled) {
+  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kAcceleration, true);
+  goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kForce, true);
 }
 
 TEST(Controller, HoldingBackSlowsTheRepetitionAndTheNextOneIsLonger) {
-  auto r = make_rig();
+  LeadBoundParams paper;  // (38) alone: its nu is the tick's
+  paper.free_lead_m = 0;
+  auto r = make_rig(false, StiffnessMode::kAcceleration, paper);
   demonstrate(*r);
   go_back(*r);
   const int free_ticks = cooperate(*r, [](Rig&) { return Vec3(Vec3::Zero()); });
@@ -251,6 +272,7 @@ TEST(Controller, WithTheLeadBoundTheCommandWaitsForAPersonWhoHoldsBack) {
   for (int bounded = 0; bounded < 2; ++bounded) {
     held = 0;
     LeadBoundParams lb;
+    lb.free_lead_m = 0;  // off: (38) alone
     if (bounded) {
       lb.free_lead_m = 0.008;
       lb.stop_lead_m = 0.015;

@@ -97,6 +97,7 @@ void learns_normally(Rig& r) {
 /// Where in the repetition the interruption comes.
 enum class When {
   kCooperating,        ///< half way through the phase
+  kAdaptingSettling,   ///< Adapting, waiting for the plate to settle (goal_from_settled_pose): nothing posted yet
   kAdaptingUpdating,   ///< Adapting, the background's update job in progress
   kAdaptingFinished,   ///< Adapting, the background done, the tick not yet swapped the skill in
 };
@@ -121,9 +122,17 @@ void interrupted_repetition_is_not_learned(When when, How how) {
     // no background while Cooperating is over: the job stays posted
     for (int i = 0; i < 60000 && c.state() == ControllerState::kCooperating; ++i) (void)r->tick(offset_person(*r));
     CHECK(c.state() == ControllerState::kAdapting);
-    CHECK(c.learning_pending());
+    CHECK_FALSE(c.learning_pending());  // the update waits until the plate has settled
+    if (when != When::kAdaptingSettling) {
+      for (int i = 0; i < 4000 && !c.learning_pending(); ++i) (void)r->tick(offset_person(*r));
+      CHECK(c.learning_pending());
+      CHECK(c.state() == ControllerState::kAdapting);
+    }
     std::size_t work = 0;
-    if (when == When::kAdaptingUpdating) {
+    if (when == When::kAdaptingSettling) {
+      (void)r->tick(offset_person(*r));
+      CHECK_FALSE(c.learning_pending());
+    } else if (when == When::kAdaptingUpdating) {
       CHECK(c.background_step(8, work) == Status::kBusy);  // one small unit: the update has started
       CHECK(c.learning_pending());
     } else {
@@ -190,6 +199,13 @@ TEST(LearningIntegrity, ARepetitionThatEndsNormallyIsLearned) {
 }
 
 TEST(LearningIntegrity, AbortWhileCooperating) { interrupted_repetition_is_not_learned(When::kCooperating, How::kAbort); }
+TEST(LearningIntegrity, AbortWhileThePlateSettles) { interrupted_repetition_is_not_learned(When::kAdaptingSettling, How::kAbort); }
+TEST(LearningIntegrity, NonFiniteMeasurementWhileThePlateSettles) {
+  interrupted_repetition_is_not_learned(When::kAdaptingSettling, How::kNonFiniteMeasurement);
+}
+TEST(LearningIntegrity, TransportSafeStateWhileThePlateSettles) {
+  interrupted_repetition_is_not_learned(When::kAdaptingSettling, How::kArmStopped);
+}
 TEST(LearningIntegrity, AbortWhileTheUpdateRuns) { interrupted_repetition_is_not_learned(When::kAdaptingUpdating, How::kAbort); }
 TEST(LearningIntegrity, AbortAfterTheUpdateFinished) { interrupted_repetition_is_not_learned(When::kAdaptingFinished, How::kAbort); }
 

@@ -37,7 +37,7 @@ const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check", "sloppy_scope",
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "zeta_sigma", "covariance_about_updated_mean", "K_rp", "K_aq", "K_rq", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "speed_switch", "force_damping", "damping_ratio", "k_ao", "eps",
-    "gamma1", "gamma2", "gamma3", "lambda", "free_lead_m", "stop_lead_m", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
+    "gamma1", "gamma2", "gamma3", "lambda", "free_lead_m", "stop_lead_m", "goal_from_settled_pose", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
     "coworker_max_force_N", "coworker_grip", "coworker_placement", "release_phases",
     "goal_drift_m_per_repetition"};
 
@@ -76,6 +76,7 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "k_ao", s.k_ao, error) && take(j, "eps", s.eps, error) && take(j, "gamma1", s.gamma1, error) &&
       take(j, "gamma2", s.gamma2, error) && take(j, "gamma3", s.gamma3, error) && take(j, "lambda", s.lambda, error) &&
       take(j, "free_lead_m", s.free_lead_m, error) && take(j, "stop_lead_m", s.stop_lead_m, error) &&
+      take(j, "goal_from_settled_pose", s.goal_from_settled_pose, error) &&
       take(j, "joint_limit_gain", s.joint_limit_gain, error) &&
       take(j, "joint_limit_zone_rad", s.joint_limit_zone_rad, error) &&
       take(j, "friction_scale", s.friction_scale, error) &&
@@ -205,6 +206,7 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"lambda", s.lambda},
                         {"free_lead_m", s.free_lead_m},
                         {"stop_lead_m", s.stop_lead_m},
+                        {"goal_from_settled_pose", s.goal_from_settled_pose},
                         {"joint_limit_gain", s.joint_limit_gain},
                         {"joint_limit_zone_rad", s.joint_limit_zone_rad},
                         {"friction_scale", s.friction_scale},
@@ -545,6 +547,7 @@ ControllerParams controller_params(const Scenario& sc) {
   p.control.friction_compensation = sc.friction_compensation;
   p.lead_bound.free_lead_m = sc.free_lead_m;
   p.lead_bound.stop_lead_m = sc.stop_lead_m;
+  p.goal_from_settled_pose = sc.goal_from_settled_pose;
   p.control.friction_smoothing_velocity_radps = sc.friction_smoothing_velocity_radps;
   // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial
   p.stiffness.s0 = p.stiffness.k_ao / sc.K_ap_initial - p.stiffness.eps;

@@ -76,9 +76,12 @@ struct Scenario {
   double gamma1 = 0.4, gamma2 = 0.2, gamma3 = 0.02;  ///< (36), docs/adaptation.md
   double lambda = 15.0;                 ///< (38) [1/m]
   /// Beyond the paper: the command waits for a person who holds back (LeadBoundParams; docs/adaptation.md
-  /// "A command that waits for the person"): free lead and stopping lead [m]; free_lead_m 0: off.
+  /// "A command that waits for the person"): free lead and stopping lead [m]; free_lead_m 0: off (the paper).
   double free_lead_m = 0.0;
-  double stop_lead_m = 0.06;
+  double stop_lead_m = 0.03;
+  /// A reading of Algorithm 1: the update's goal sample is where the plate settled after the person's placement
+  /// (ControllerParams::goal_from_settled_pose; docs/adaptation.md); false: the sample at x_min, literally.
+  bool goal_from_settled_pose = true;
   /// Beyond the paper: null-space joint-limit avoidance (core/include/coop/control/joint_limits.hpp), gain
   /// [Nm/rad] and zone [rad] before each limit; gain 0: off.
   double joint_limit_gain = 100.0;

@@ -30,9 +30,21 @@ Status RepetitionUpdate::begin(const PhaseSampler& sampler, const CovarianceMode
   track_o_ = track_orientation_variance;
   next_bin_ = 0;
   max_dp_ = 0;
+  end_shift_.setZero();
+  end_shift_from_s_ = 1;
   rhs_p_.setZero();
   rhs_o_.setZero();
   active_ = true;
+  return Status::kOk;
+}
+
+Status RepetitionUpdate::shift_measured_end(const Vec3& delta_p_m, Scalar s_from) noexcept {
+  if (!active_ || next_bin_ != 0) return Status::kWrongState;
+  if (!delta_p_m.allFinite() || !std::isfinite(s_from) || !(s_from >= Scalar(0)) || !(s_from < Scalar(1))) {
+    return Status::kInvalidArgument;
+  }
+  end_shift_ = delta_p_m;
+  end_shift_from_s_ = s_from;
   return Status::kOk;
 }
 
@@ -41,7 +53,12 @@ Status RepetitionUpdate::step(const PhaseTable& table, std::size_t max_bins, boo
   if (!active_) return Status::kWrongState;
   const std::size_t end = (next_bin_ + max_bins < GridTrajectory::kBins) ? next_bin_ + max_bins : GridTrajectory::kBins;
   for (std::size_t k = next_bin_; k < end; ++k) {
-    const PhaseBinMean m = sampler_->mean(k);
+    PhaseBinMean m = sampler_->mean(k);
+    const Scalar s_k = Scalar(k) / Scalar(GridTrajectory::kBins - 1);
+    if (s_k > end_shift_from_s_) {  // the settled pose at the path's end (shift_measured_end)
+      const Scalar u = (s_k - end_shift_from_s_) / (Scalar(1) - end_shift_from_s_);
+      m.p_m += u * u * u * (Scalar(10) - Scalar(15) * u + Scalar(6) * u * u) * end_shift_;
+    }
     const Vec3 dp = m.p_m - m.p_l;                                             // Delta p, before the update
     next_.p[k] = m.p_l + zeta_ * dp;                                           // (30)
     const Vec3 spread = spread_scale_ * dp;                                    // Delta p, or p_m - p_l+1

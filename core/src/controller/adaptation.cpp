@@ -14,9 +14,11 @@ Status start_update(const ControllerModel& m, ControllerData& d) noexcept {
   candidate_skill(d) = skill;
   l.adapt_stage = LearningData::AdaptStage::kUpdate;
   const Scalar zeta_sigma = m.params.zeta_sigma > Scalar(0) ? m.params.zeta_sigma : m.params.zeta;
-  return l.update.begin(d.cooperation.sampler, skill.position_covariance, skill.orientation_covariance,
-                        m.params.zeta, m.params.track_orientation_variance, zeta_sigma,
-                        m.params.covariance_about_updated_mean);
+  const Status b = l.update.begin(d.cooperation.sampler, skill.position_covariance, skill.orientation_covariance,
+                                  m.params.zeta, m.params.track_orientation_variance, zeta_sigma,
+                                  m.params.covariance_about_updated_mean);
+  if (!ok(b) || !m.params.goal_from_settled_pose) return b;
+  return l.update.shift_measured_end(l.measured_end_shift, Scalar(1) - m.params.settled_ramp);
 }
 
 Status update_unit(const ControllerModel& m, ControllerData& d, std::size_t max_samples, std::size_t& work) noexcept {
@@ -85,6 +87,21 @@ void finish_repetition(const ControllerModel& m, ControllerData& d, Status outco
 
 bool step_adaptation(const ControllerModel& m, ControllerData& d) noexcept {
   if (!step_motion(m, d, d.cooperation.speed.nu)) return false;  // the repetition's last nu, held
+  CooperationData& c = d.cooperation;
+  if (c.settling) {  // goal_from_settled_pose: the update waits until the plate has settled
+    const Scalar dt = m.params.control.dt;
+    c.settling_s += dt;
+    const bool slow = d.running.absolute_out.v.norm() < m.params.settle_speed &&
+                      d.control.ts.xdot_e.head<3>().norm() < m.params.settle_speed;
+    c.settled_s = slow ? c.settled_s + dt : Scalar(0);
+    if (c.settled_s >= m.params.settled_hold_s || c.settling_s >= m.params.settle_timeout_s) {
+      const Vec3 shift = d.measured.task.p_a - c.sampler.mean(PhaseSampler::kBins - 1).p_m;
+      d.learning.measured_end_shift = shift.allFinite() ? shift : Vec3(Vec3::Zero());
+      c.settling = false;
+      post_job(d, LearningData::Job::kUpdateSkill);
+    }
+    return true;
+  }
   const Status outcome = job_outcome(d);
   if (outcome != Status::kBusy && d.running.absolute_out.v.norm() < m.params.settle_speed) {
     finish_repetition(m, d, outcome);

@@ -37,6 +37,10 @@ Status validate(const ControllerParams& p) noexcept {
   if (!std::isfinite(p.zeta) || p.zeta < Scalar(0) || p.zeta > Scalar(1)) return Status::kInvalidArgument;
   if (!std::isfinite(p.zeta_sigma) || p.zeta_sigma < Scalar(0) || p.zeta_sigma > Scalar(1)) return Status::kInvalidArgument;
   if (!ok(validate(p.stiffness)) || !ok(validate(p.speed)) || !ok(validate(p.lead_bound))) return Status::kInvalidArgument;
+  if (!(p.settled_hold_s >= 0) || !(p.settle_timeout_s > 0) || !std::isfinite(p.settle_timeout_s) ||
+      !(p.settled_ramp > 0 && p.settled_ramp <= 1)) {
+    return Status::kInvalidArgument;
+  }
   if (!(p.demo_absolute_damping >= 0) || !(p.return_duration_s > 0) || !(p.settle_speed > 0)) {
     return Status::kInvalidArgument;
   }
@@ -120,6 +124,9 @@ Status Controller::start_repetition() noexcept {
   c.sampler.reset(model_.params.dmp.alpha_x);
   reset(c.speed);
   reset(c.lead);
+  c.settling = false;
+  c.settling_s = 0;
+  c.settled_s = 0;
   reset_from(c.stiffness, model_.params.stiffness, data_.applied.K_ap);
   // The path frame and the tangent of (38) start from the DMP's first non-zero velocity: from rest, v(dt) has
   // the direction of z'(0) = alpha_z (beta_z (g_p - p) - 0) + f_p(x) (2).

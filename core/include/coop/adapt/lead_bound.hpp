@@ -22,10 +22,14 @@
 
 namespace coop {
 
+/// Off by default (free_lead_m = 0, the paper's (38) alone): the controller cannot tell a person who holds back
+/// from a plate that lags because nobody pushes it (the person let go; the robot alone pulls it against the
+/// joints' friction with k_a,z), and with the bound on such a repetition waits and does not end
+/// (docs/adaptation.md "A command that waits for the person"). 1.5 / 3 cm are the values measured there.
 struct LeadBoundParams {
-  Scalar free_lead_m = 0;       ///< 0: off (the paper's (38) alone); else the lead up to which g = 1 [m]
-  Scalar stop_lead_m = 0.06;    ///< g = 0 from this lead on [m] (> free_lead_m)
-  Scalar min_rate_factor = Scalar(0.01);  ///< floor of g: the phase never stops exactly (in (0, 1])
+  Scalar free_lead_m = 0;              ///< the lead up to which g = 1 [m]; 0: off
+  Scalar stop_lead_m = Scalar(0.03);   ///< g = 0 from this lead on [m] (> free_lead_m)
+  Scalar min_rate_factor = Scalar(0.01);  ///< floor of g (in (0, 1]): the command never stops exactly
   /// Grid points the projection may move forward per tick: bounded work (the command crosses at most ~5 a tick).
   std::size_t max_search_points = 32;
 };

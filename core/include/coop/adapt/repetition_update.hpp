@@ -60,6 +60,13 @@ class RepetitionUpdate {
                              const CovarianceModel& orientation_covariance, Scalar zeta,
                              bool track_orientation_variance, Scalar zeta_sigma, bool about_updated_mean) noexcept;
 
+  /// Beyond the paper (docs/adaptation.md "The goal from where the plate settled"): after begin, before the
+  /// first step: the measured positions of the path's end are taken as moved by w(s_k) delta_p_m, with
+  /// w = smooth((s_k - s_from) / (1 - s_from)) for nominal time s_k = k / (B - 1) >= s_from (0 before), so
+  /// the last grid point's measured position moves by delta_p_m exactly. kInvalidArgument (nothing set) for a
+  /// non-finite delta or s_from outside [0, 1); kWrongState before begin.
+  [[nodiscard]] Status shift_measured_end(const Vec3& delta_p_m, Scalar s_from) noexcept;
+
   /// Process at most max_bins grid points. `done` turns true after the last one.
   [[nodiscard]] Status step(const PhaseTable& table, std::size_t max_bins, bool& done) noexcept;
 
@@ -78,6 +85,8 @@ class RepetitionUpdate {
   Scalar zeta_ = 0;
   Scalar zeta_sigma_ = 0;
   Scalar spread_scale_ = 1;  ///< Delta p's factor in (31): 1, or 1 - zeta about the updated mean
+  Vec3 end_shift_ = Vec3::Zero();  ///< shift_measured_end: delta_p_m and its ramp's start in nominal time
+  Scalar end_shift_from_s_ = 1;
   bool track_o_ = false;
   std::size_t next_bin_ = 0;
   bool active_ = false;

@@ -82,6 +82,10 @@ struct CooperationData {
   Vec3 p_al_prev = Vec3::Zero();           ///< the last commanded absolute position (for (38))
   Vec3 t_prev = Vec3::UnitZ();             ///< the last path tangent (for (38))
   Vec3 orientation_factor = Vec3::Ones();  ///< update_orientation_factor (track_orientation_variance)
+  // goal_from_settled_pose: Adapting waits for the plate to settle before it posts the update
+  bool settling = false;
+  Scalar settling_s = 0;                   ///< time in Adapting so far [s]
+  Scalar settled_s = 0;                    ///< how long the DMP and the plate have been slower than settle_speed [s]
 };
 
 /// The learning work: encoding after the demonstration (line 2) and the updates of lines 12-13 after a
@@ -114,6 +118,7 @@ struct LearningData {
   DmpEncoder encoder{};
   EncodeStage encode_stage = EncodeStage::kAbsolute;
   RepetitionUpdate update{};
+  Vec3 measured_end_shift = Vec3::Zero();  ///< goal_from_settled_pose: settled pose - measured pose at x_min (tick-written before the post)
   GridPhaseSource grid_source{};
   AdaptStage adapt_stage = AdaptStage::kDone;
 };

@@ -20,8 +20,8 @@ struct ControllerParams {
   JointLimitAvoidance joint_limits{Scalar(0.35), Scalar(100)};
   StiffnessParams stiffness;       ///< (33)-(37)
   SpeedParams speed;               ///< (38)
-  /// Beyond the paper (off by default: free_lead_m = 0): the command waits for a person who holds back
-  /// (coop/adapt/lead_bound.hpp, docs/adaptation.md "A command that waits for the person").
+  /// Beyond the paper (off by default: free_lead_m = 0, the paper's (38) alone): the command waits for a person
+  /// who holds back (coop/adapt/lead_bound.hpp, docs/adaptation.md "A command that waits for the person").
   LeadBoundParams lead_bound;
   DmpGains dmp;                    ///< alpha_z, beta_z, alpha_x
   Scalar zeta = 0.4;               ///< learning factor of (30)-(32), paper: 0.4
@@ -43,6 +43,15 @@ struct ControllerParams {
   Scalar demo_absolute_damping = 5.0;
   Scalar return_duration_s = 3.0;  ///< duration of the minimum-jerk move back to the skill's start
   Scalar settle_speed = 0.005;     ///< [m/s]: Adapting ends only when the finishing DMP moves slower
+  /// A reading of Algorithm 1 (on by default; false: the sample at x_min is the goal's, literally): the goal sample of the update is the
+  /// plate's pose where it settled after the person's placement (docs/adaptation.md "The goal from where the
+  /// plate settled"). Adapting first waits until the finishing DMP and the measured plate have both moved slower
+  /// than settle_speed for settled_hold_s (at most settle_timeout_s), then shifts the measured end of the path
+  /// onto that pose over the last settled_ramp of nominal time and starts the update.
+  bool goal_from_settled_pose = true;
+  Scalar settled_hold_s = 0.2;
+  Scalar settle_timeout_s = 3.0;
+  Scalar settled_ramp = 0.1;
 };
 
 /// kInvalidArgument when any part is out of its documented range.
