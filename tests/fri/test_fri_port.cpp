@@ -335,6 +335,40 @@ TEST(FriPort, CorruptedAndTruncatedDatagramsAreRejectedAndCounted) {
   CHECK((rig.plant.state().q - q0).cwiseAbs().maxCoeff() < 0.02);
 }
 
+TEST(FriPort, ACorruptedPositionOffItsPredictionNeverReachesTheController) {
+  // the same stream of corrupted datagrams with and without the prediction check: the velocity bound alone
+  // lets a corrupted position through that is up to qd_plausible_max dt (4 mrad) off; with the check the
+  // port's positions stay within its bound of the plant's
+  double worst[2] = {0, 0};
+  std::uint64_t implausible[2] = {0, 0};
+  for (int checked = 0; checked < 2; ++checked) {
+    hal::fri::FriPortConfig pc;
+    if (!checked) pc.qdd_plausible_max = 1e12;
+    LockstepRig rig({}, pc);
+    Loop loop{rig};
+    CHECK(loop.until_commanding() > 0);
+    fri_sim::KrcFaults f;
+    f.corrupt_rate = 0.05;
+    f.seed = 11;
+    rig.krc.set_faults(f);
+    for (int i = 0; i < 2000; ++i) {
+      (void)loop.step();
+      Vec14 q_port;
+      q_port << loop.s.arm[0].q, loop.s.arm[1].q;
+      worst[checked] = std::max(worst[checked], (q_port - rig.plant.state().q).cwiseAbs().maxCoeff());
+    }
+    implausible[checked] = rig.port->counters(0).implausible + rig.port->counters(1).implausible;
+    CHECK(rig.port->phase() == FriPortPhase::kCommanding);
+  }
+  std::printf("\n  corrupted positions: worst error %.3f mrad without the prediction check, %.3f mrad with it "
+              "(%llu / %llu implausible)\n",
+              1e3 * worst[0], 1e3 * worst[1], (unsigned long long)implausible[0], (unsigned long long)implausible[1]);
+  CHECK(implausible[1] > implausible[0]);
+  CHECK(worst[0] > 1e-3);
+  // the bound 1.5 qdd dt^2 + 1e-4 rad, plus the one cycle the held arms move between measurement and truth
+  CHECK(worst[1] < 1.5 * 100.0 * 1e-6 + 1e-4 + 1e-4);
+}
+
 // The program's controlled stop: the start request cleared in the KRL data, the law's torque kept while a
 // KRC is still in COMMAND (the plate does not drop), then both KRCs in MONITOR holding the arms, and no new
 // friStart until the program re-enables; with the KRL program waiting for the request and with auto-start.

@@ -65,15 +65,24 @@ void FriRobotPort::process(std::size_t index, const std::uint8_t* data, std::siz
   if (v == SequenceVerdict::kNext && a.have_q) {
     // plausibility: no joint faster than qd_plausible_max over the sequence step (corrupted bytes that
     // still decode, e.g. a flipped mantissa bit of a position)
+    // still decode, e.g. a flipped mantissa bit of a position), and no joint farther from where its last
+    // velocity takes it than qdd_plausible_max allows
     const int step = sequence_delta(a.seq.last(), seq);
-    const double reach = config_.qd_plausible_max * dt * double(step) + 1e-4;
+    const double h = dt * double(step);
+    const double reach = config_.qd_plausible_max * h + 1e-4;
+    const double off_prediction = 1.5 * config_.qdd_plausible_max * h * h + 1e-4;
     bool plausible = true;
-    for (std::size_t j = 0; j < kJoints; ++j)
-      if (std::fabs(double(scratch_.data.msr_jnt_pos[j]) - a.q(Eigen::Index(j))) > reach) plausible = false;
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      const double q_new = double(scratch_.data.msr_jnt_pos[j]);
+      const Eigen::Index i = Eigen::Index(j);
+      if (std::fabs(q_new - a.q(i)) > reach) plausible = false;
+      if (a.have_qd_raw && std::fabs(q_new - (a.q(i) + a.qd_raw(i) * h)) > off_prediction) plausible = false;
+    }
     if (!plausible) {
       ++c.implausible;
       if (++a.implausible_run < kImplausibleAccept) return;
       a.have_q = false;  // follow it: the history was the bad one
+      a.have_qd_raw = false;
     }
   }
   v = a.seq.classify(seq);
@@ -97,8 +106,11 @@ void FriRobotPort::process(std::size_t index, const std::uint8_t* data, std::siz
   if (a.have_q && v == SequenceVerdict::kNext && step > 0) {
     const Vec7 raw = (q - a.q) / (dt * double(step));
     a.qd = velocity_alpha_ * raw + (1.0 - velocity_alpha_) * a.qd;
+    a.qd_raw = raw;
+    a.have_qd_raw = true;
   } else {
     a.qd.setZero();
+    a.have_qd_raw = false;
   }
   a.q = q;
   a.have_q = true;

@@ -83,6 +83,11 @@ struct FriPortConfig {
   Vec7 q_max = lwr4::position_limits();
   /// Faster than this between two measurements is implausible (a corrupted datagram) [rad/s].
   double qd_plausible_max = 4.0;
+  /// Once a velocity is known: a measurement farther than 1.5 qdd_plausible_max (dt step)^2 + 1e-4 rad from
+  /// the position the last velocity predicts is implausible [rad/s^2] (a corrupted byte that stays below
+  /// qd_plausible_max would otherwise reach the controller as a wrong pose for a tick). Accepted anyway after
+  /// three in a row, as a real jolt would be.
+  double qdd_plausible_max = 100.0;
   double hold_stiffness_Nmprad = 1000.0;  ///< kSafe: joint stiffness holding the latched positions
   double hold_damping = 0.7;              ///< kSafe: normalized joint damping
   bool subtract_reported_gravity = true;  ///< subtract RobotData::gravity (the KRC compensates it)
@@ -136,6 +141,8 @@ class FriRobotPort final : public RobotPort {
     FriCommand cmd;                // last sent
     Vec7 q = Vec7::Zero();         // last accepted positions
     Vec7 qd = Vec7::Zero();        // velocity estimate
+    Vec7 qd_raw = Vec7::Zero();    // the last backward difference (the plausibility's prediction)
+    bool have_qd_raw = false;
     Vec7 q_hold = Vec7::Zero();    // kSafe
     std::uint16_t answer_seq = 0;  // our sendSeqCount
     std::uint32_t last_miss_counter = 0;
