@@ -191,3 +191,25 @@ TEST(RunConfig, AFileThatIsNotJsonOrMissingIsRefused) {
   CHECK_FALSE(load_config(std::string(COOP_DOCS_DIR) + "/controller.md", c, error));
   CHECK(mentions(error, "is not valid JSON"));
 }
+
+TEST(RunConfig, TheLeadBoundTheSettledGoalAndTheFrictionCompensationAreTakenAndChecked) {
+  json j = fri_config();
+  j["controller"] = {{"goal_from_settled_pose", false}, {"free_lead_m", 0.015}, {"stop_lead_m", 0.03},
+                     {"friction_compensation", 0.5}};
+  RunConfig config;
+  std::string error;
+  CHECK(config_from_json(j, config, error));
+  CHECK_FALSE(config.controller.goal_from_settled_pose);
+  DOUBLES_EQUAL(0.015, config.controller.lead_bound.free_lead_m, 0);
+  DOUBLES_EQUAL(0.03, config.controller.lead_bound.stop_lead_m, 0);
+  DOUBLES_EQUAL(0.5, config.controller.control.friction_compensation, 0);
+  RunConfig defaults;
+  CHECK(config_from_json(fri_config(), defaults, error));
+  CHECK(defaults.controller.goal_from_settled_pose);           // the reading of Algorithm 1 by default
+  DOUBLES_EQUAL(0.0, defaults.controller.lead_bound.free_lead_m, 0);  // the paper's (38) by default
+  DOUBLES_EQUAL(0.0, defaults.controller.control.friction_compensation, 0);
+  j["controller"] = {{"free_lead_m", 0.04}, {"stop_lead_m", 0.03}};  // the gate must close after it opens
+  CHECK(mentions(refused(j), "'controller' is refused by the controller's validation"));
+  j["controller"] = {{"friction_compensation", 1.5}};
+  CHECK(mentions(refused(j), "'controller.friction_compensation' 1.5 is not in [0, 1]"));
+}

@@ -232,7 +232,7 @@ bool read_controller(Reader r, ControllerParams& p) {
   if (!r.only({"stiffness_mode", "force_damping", "damping_ratio", "zeta", "k_az", "k_min", "max_stiffness_rate",
                "max_absolute_force_N", "max_absolute_moment_Nm", "max_relative_force_N", "max_relative_moment_Nm",
                "tau_rate_max", "K_rp", "K_aq", "K_rq", "demo_absolute_damping", "return_duration_s", "adapt_speed",
-               "friction_compensation"})) {
+               "friction_compensation", "goal_from_settled_pose", "free_lead_m", "stop_lead_m"})) {
     return false;
   }
   std::string mode = p.control.mode == StiffnessMode::kForce ? "force" : "acceleration";
@@ -251,7 +251,9 @@ bool read_controller(Reader r, ControllerParams& p) {
       r.real("K_aq", 0, 5000, K_aq, true) && r.real("K_rq", 0, 5000, K_rq, true) &&
       r.real("demo_absolute_damping", 0, 1000, p.demo_absolute_damping) &&
       r.real("return_duration_s", 0.5, 60, p.return_duration_s) && r.boolean("adapt_speed", p.adapt_speed) &&
-      r.real("friction_compensation", 0, 1, p.control.friction_compensation);
+      r.real("friction_compensation", 0, 1, p.control.friction_compensation) &&
+      r.boolean("goal_from_settled_pose", p.goal_from_settled_pose) &&
+      r.real("free_lead_m", 0, 0.5, p.lead_bound.free_lead_m) && r.real("stop_lead_m", 0, 1, p.lead_bound.stop_lead_m, true);
   if (!good) return false;
   p.control.mode = mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
   p.control.force_damping = damping == "inertia" ? ForceModeDamping::kInertia : ForceModeDamping::kGains;
