@@ -85,7 +85,7 @@ TEST(SessionPerson, TheDemonstrationIsGuidedAndEachPhaseIsReportedWhenItEnds) {
 
 TEST_GROUP(DemonstrationEnd){};
 
-TEST(DemonstrationEnd, ACreepPausesTheRestAndOnlyARealMotionRestartsIt) {
+TEST(DemonstrationEnd, ThePersonsClockDecidesAndOnlyARealMotionDelaysIt) {
   using experiment::DemonstrationEnd;
   const double dt = 0.001;
   auto ticks_to_end = [&](DemonstrationEnd& e, double speed) {
@@ -96,29 +96,26 @@ TEST(DemonstrationEnd, ACreepPausesTheRestAndOnlyARealMotionRestartsIt) {
   DemonstrationEnd e;
   // the intention still on its way: never done, however still the plate is
   for (int i = 0; i < 2000; ++i) CHECK(!e.step(false, 0.0, dt));
-  // at rest: done after kRest_s (500 periods, within one period of rounding)
-  const int at_rest = ticks_to_end(e, 0.001);
-  CHECK(at_rest >= 499 && at_rest <= 501);
-
-  // 0.3 s of rest, 0.2 s of creep at 6 mm/s (between the two speeds), then rest: the creep only pauses
+  // done kRest_s after the intention arrived, whether the plate rests or creeps below kMoveSpeed
+  CHECK_EQUAL(500, ticks_to_end(e, 0.0));
   e.reset();
-  for (int i = 0; i < 300; ++i) CHECK(!e.step(true, 0.002, dt));
-  for (int i = 0; i < 200; ++i) CHECK(!e.step(true, 0.006, dt));
-  const int after_creep = ticks_to_end(e, 0.002);
-  CHECK(after_creep >= 199 && after_creep <= 201);
-
-  // the same with a push at 12 mm/s: the rest begins again
+  CHECK_EQUAL(500, ticks_to_end(e, 0.006));
+  // a creep at the old 5 mm/s threshold, crossing it back and forth, ends on the same tick
   e.reset();
-  for (int i = 0; i < 300; ++i) CHECK(!e.step(true, 0.002, dt));
-  CHECK(!e.step(true, 0.012, dt));
-  const int after_push = ticks_to_end(e, 0.002);
-  CHECK(after_push >= 499 && after_push <= 501);
-
-  // and when the intention moves again
+  int n = 0;
+  while (!e.step(true, (n % 7 < 3) ? 0.0055 : 0.0045, dt)) ++n;
+  CHECK_EQUAL(500, n + 1);
+  // a real motion at the end delays it until the plate is slower again
+  e.reset();
+  for (int i = 0; i < 499; ++i) CHECK(!e.step(true, 0.002, dt));
+  for (int i = 0; i < 100; ++i) CHECK(!e.step(true, 0.012, dt));
+  CHECK(e.step(true, 0.002, dt));
+  // the intention moving again starts the count again
   e.reset();
   for (int i = 0; i < 300; ++i) CHECK(!e.step(true, 0.002, dt));
   CHECK(!e.step(false, 0.002, dt));
-  CHECK(ticks_to_end(e, 0.002) >= 499);
-  e.reset();  // a non-finite speed is no rest
+  CHECK_EQUAL(500, ticks_to_end(e, 0.002));
+  // a non-finite speed is never slow enough
+  e.reset();
   for (int i = 0; i < 1000; ++i) CHECK(!e.step(true, NAN, dt));
 }

@@ -132,29 +132,27 @@ struct Scenario {
 [[nodiscard]] hal::sim::SceneParams scene_params(const Scenario& scenario);
 [[nodiscard]] hal::sim::CoWorkerConfig coworker_config(const Scenario& scenario, const hal::sim::SceneParams& scene,
                                                        const Vec3& hole_start_b);
-/// When the person ends the demonstration (docs/experiment.md "Scenario", step 1): once their intention has
-/// arrived and the plate has rested kRest_s below kRestSpeed_mps. A creep between kRestSpeed_mps and
-/// kMoveSpeed_mps (the final placement slides the plate at about 5 mm/s on the model plant) pauses the count;
-/// only a real motion (at least kMoveSpeed_mps) or an intention still on its way restarts it. With a plain
-/// threshold, a creep at the threshold decided by chance whether the rest began again (0.5 s later).
+/// When the person ends the demonstration (docs/experiment.md "Scenario", step 1): kRest_s after their
+/// intention has arrived, at the first tick the plate moves slower than kMoveSpeed_mps. The person's clock
+/// decides, not a speed threshold: the final placement makes the plate creep at about 5 mm/s, and any rule
+/// of "at rest below a speed" decided by chance, run to run, how much of that creep the skill encodes.
 class DemonstrationEnd {
  public:
   static constexpr double kRest_s = 0.5;
-  static constexpr double kRestSpeed_mps = 0.005;
   static constexpr double kMoveSpeed_mps = 0.010;
   /// One control period dt: true once the person is done.
   [[nodiscard]] bool step(bool intention_finished, double plate_speed_mps, double dt) noexcept {
-    if (!intention_finished || !(plate_speed_mps < kMoveSpeed_mps)) {
-      rest_s_ = 0.0;
-    } else if (plate_speed_mps < kRestSpeed_mps) {
-      rest_s_ += dt;
+    if (!intention_finished) {
+      since_s_ = 0.0;
+      return false;
     }
-    return rest_s_ >= kRest_s;
+    since_s_ += dt;
+    return since_s_ >= kRest_s - 1e-9 && plate_speed_mps < kMoveSpeed_mps;
   }
-  void reset() noexcept { rest_s_ = 0.0; }
+  void reset() noexcept { since_s_ = 0.0; }
 
  private:
-  double rest_s_ = 0.0;
+  double since_s_ = 0.0;  // since the intention arrived [s]
 };
 
 /// The plate's hole centre [m], base frame, in the plant's state.
