@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "coop/control/min_jerk.hpp"
+
 namespace coop {
 
 Status validate(const LeadBoundParams& p) noexcept {
@@ -42,13 +44,9 @@ Scalar update_lead_bound(LeadBoundState& s, const LeadBoundParams& p, const Phas
   s.k = best;
   s.lead_m = (p_al - sampler.mean(best).p_l).norm();
   Scalar g = Scalar(1);  // off (free_lead_m 0): the lead is measured for the log, the command never waits
-  if (p.free_lead_m <= Scalar(0)) {
-    g = Scalar(1);
-  } else if (s.lead_m >= p.stop_lead_m) {
-    g = Scalar(0);
-  } else if (s.lead_m > p.free_lead_m) {
-    const Scalar u = (s.lead_m - p.free_lead_m) / (p.stop_lead_m - p.free_lead_m);
-    g = Scalar(1) - u * u * u * (Scalar(10) - Scalar(15) * u + Scalar(6) * u * u);  // minimum-jerk blend
+  if (p.free_lead_m > Scalar(0) && s.lead_m > p.free_lead_m) {
+    g = s.lead_m >= p.stop_lead_m ? Scalar(0)
+                                  : Scalar(1) - min_jerk((s.lead_m - p.free_lead_m) / (p.stop_lead_m - p.free_lead_m));
   }
   s.rate_factor = g < p.min_rate_factor ? p.min_rate_factor : g;
   return s.rate_factor;

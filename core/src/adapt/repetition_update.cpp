@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "coop/control/min_jerk.hpp"
 #include "coop/math/quaternion.hpp"
 
 namespace coop {
@@ -56,8 +57,7 @@ Status RepetitionUpdate::step(const PhaseTable& table, std::size_t max_bins, boo
     PhaseBinMean m = sampler_->mean(k);
     const Scalar s_k = Scalar(k) / Scalar(GridTrajectory::kBins - 1);
     if (s_k > end_shift_from_s_) {  // the settled pose at the path's end (shift_measured_end)
-      const Scalar u = (s_k - end_shift_from_s_) / (Scalar(1) - end_shift_from_s_);
-      m.p_m += u * u * u * (Scalar(10) - Scalar(15) * u + Scalar(6) * u * u) * end_shift_;
+      m.p_m += min_jerk((s_k - end_shift_from_s_) / (Scalar(1) - end_shift_from_s_)) * end_shift_;
     }
     const Vec3 dp = m.p_m - m.p_l;                                             // Delta p, before the update
     next_.p[k] = m.p_l + zeta_ * dp;                                           // (30)

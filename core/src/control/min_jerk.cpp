@@ -9,7 +9,7 @@ namespace coop {
 MinJerkProfile min_jerk_profile(Scalar t, Scalar T) noexcept {
   const Scalar u = std::fmin(t / T, Scalar(1));
   MinJerkProfile m;
-  m.s = u * u * u * (Scalar(10) + u * (Scalar(-15) + Scalar(6) * u));
+  m.s = min_jerk(u);
   m.ds = (u < 1) ? Scalar(30) * u * u * (u - 1) * (u - 1) / T : Scalar(0);
   m.dds = (u < 1) ? Scalar(60) * u * (Scalar(2) * u * u - Scalar(3) * u + 1) / (T * T) : Scalar(0);
   return m;

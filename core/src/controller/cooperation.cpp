@@ -71,8 +71,6 @@ bool step_cooperation(const ControllerModel& m, ControllerData& d) noexcept {
   if (c.sampler.complete()) {  // x passed x_min: lines 12-13 by the background from now on
     if (p.goal_from_settled_pose) {
       c.settling = true;  // Adapting posts the update once the plate has settled (adaptation.cpp)
-      c.settling_s = 0;
-      c.settled_s = 0;
     } else {
       post_job(d, LearningData::Job::kUpdateSkill);
     }

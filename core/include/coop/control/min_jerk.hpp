@@ -18,6 +18,9 @@ struct MinJerkProfile {
 
 [[nodiscard]] MinJerkProfile min_jerk_profile(Scalar t, Scalar T) noexcept;
 
+/// s(u) alone, u in [0, 1] (the blends of the lead bound and the settled goal use it).
+[[nodiscard]] inline Scalar min_jerk(Scalar u) noexcept { return u * u * u * (Scalar(10) + u * (Scalar(-15) + Scalar(6) * u)); }
+
 /// The reference at profile `m` of the move from `from` to `to` (positions and orientations of the
 /// references; their velocities are not used). Orientation: q = exp(s rv) q_from with rv the rotation
 /// vector taking q_from to q_to.
