@@ -119,3 +119,23 @@ TEST(DemonstrationEnd, ThePersonsClockDecidesAndOnlyARealMotionDelaysIt) {
   e.reset();
   for (int i = 0; i < 1000; ++i) CHECK(!e.step(true, NAN, dt));
 }
+
+TEST_GROUP(SessionStatus){};
+
+TEST(SessionStatus, TheRepetitionCounterIsReadFromCoopRunsStatusOnly) {
+  std::uint32_t n = 7;
+  CHECK(status_repetition(
+      "ok status: ready, repetition 4, x 0.126, nu 0.94, k_n/k_b/k_t 100/100/100 N/m, arms commanding/commanding, "
+      "cycle 40963",
+      n));
+  LONGS_EQUAL(4, n);
+  CHECK(status_repetition("ok status: faulted, repetition 12, x 0.8, fault: an arm stopped", n));
+  LONGS_EQUAL(12, n);
+  n = 7;
+  CHECK_FALSE(status_repetition("ok status: no cycle yet", n));
+  CHECK_FALSE(status_repetition("error status: ready, repetition 4, x 0", n));
+  CHECK_FALSE(status_repetition("ok status: ready, repetition -1, x 0", n));
+  CHECK_FALSE(status_repetition("ok status: ready, repetition 4x, x 0", n));
+  CHECK_FALSE(status_repetition("ok status: ready, repetition 99999999999, x 0", n));
+  LONGS_EQUAL(7, n);  // untouched when refused
+}

@@ -1,6 +1,7 @@
 // The scripted session (scripted_session.hpp).
 #include "coop/tools/scripted_session.hpp"
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -277,6 +278,20 @@ bool Operator::connect(int timeout_ms) {
   return false;
 }
 
+bool status_repetition(const std::string& answer, std::uint32_t& repetition) {
+  static const std::string kKey = ", repetition ";
+  const std::size_t at = answer.find(kKey);
+  if (answer.rfind("ok status: ", 0) != 0 || at == std::string::npos) return false;
+  const char* first = answer.c_str() + at + kKey.size();
+  if (*first < '0' || *first > '9') return false;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long n = std::strtoul(first, &end, 10);
+  if (end == first || errno != 0 || n > 0xffffffffUL || (*end != ',' && *end != '\0')) return false;
+  repetition = static_cast<std::uint32_t>(n);
+  return true;
+}
+
 bool Operator::ask(const std::string& command, std::string& answer, int timeout_ms) {
   std::string why;
   if (!client_->client.connected() && !connect(60000)) return false;
@@ -384,12 +399,33 @@ bool Operator::repetition() {
   person_.request(PersonTask::kCarryBack);
   if (!wait_person(&Person::carried_back, person_.return_duration_s() + 10.0, "carry the plate back")) return false;
   if (!wait_state("ready", 5.0, false)) return false;  // the robot's return has ended too
+  std::string answer;
+  std::uint32_t before = 0;
+  if (!status(answer)) return false;
+  if (!status_repetition(answer, before)) {
+    error_ = "coop-run's status has no repetition: " + answer;
+    return false;
+  }
   if (!command("repeat")) return false;
   const std::uint32_t index = next_repetition_++;
   person_.request(PersonTask::kGuide, index);
   // coop-run's status is its console's last tick record: it may still say ready just after the answer
   if (!wait_state("ready", 2.0, true)) return false;
   if (!wait_state("ready", scenario_.max_repetition_s, false)) return false;
+  // Ready again is not yet a learned repetition: the controller also stops a repetition when an arm no longer
+  // applies its torque (a KRC that fell back to monitor mode), and faults a few cycles later. The repetition is
+  // done when the counter moved on; a fault within the next second is the link's, anything else is an error.
+  std::uint32_t after = before;
+  const auto t_ready = Clock::now();
+  while (true) {
+    if (!status(answer)) return false;  // faulted: error() says so
+    if (status_repetition(answer, after) && after > before) break;
+    if (seconds_since(t_ready) >= 1.0) {
+      error_ = "coop-run ended repetition " + std::to_string(before) + " without learning it (last: " + answer + ")";
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(kStatusPollMs));
+  }
   person_.robot_stopped();
   // the person keeps guiding for the dwell, then lets go (coop-sim: dwell_s after the controller is ready)
   std::this_thread::sleep_for(std::chrono::duration<double>(scenario_.dwell_s));

@@ -127,6 +127,10 @@ struct SessionStep {
 /// 1..100. After a quit the next step waits for the next coop-run's control socket. false with the reason.
 [[nodiscard]] bool parse_session(const std::string& text, std::vector<SessionStep>& steps, std::string& why);
 
+/// The repetition counter of a coop-run status answer ("ok status: ready, repetition 3, ..."): the repetition
+/// the controller runs or runs next, one more than the repetitions it has learned. false when the answer has none.
+[[nodiscard]] bool status_repetition(const std::string& answer, std::uint32_t& repetition);
+
 /// Read a coop-sim scenario file (JSON, experiment::scenario_from_json). false with the reason.
 [[nodiscard]] bool load_scenario_file(const std::string& path, experiment::Scenario& scenario, std::string& why);
 
