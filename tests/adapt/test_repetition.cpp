@@ -261,6 +261,39 @@ TEST(Repetition, CovarianceWithItsOwnForgettingFactorAboutTheUpdatedMean) {
   CHECK(f.update.begin(f.sampler, cov_p, cov_o, zeta, false, NAN, true) == Status::kInvalidArgument);
 }
 
+TEST(Repetition, TheImpedanceForcesRateTermEntersTheCovarianceAndNotTheMean) {
+  // (31)'s spread Delta p + dp_rate (PhaseTick::dp_rate, interpolated like p_m): a constant 4 mm offset across
+  // the path and a rate term of 6 mm at right angles to it; the mean (30) takes the offset alone
+  const double s0 = 1.9e-4, zeta = 0.4;
+  const Vec3 offset(0, 0.004, 0), rate_term(0, 0, 0.006);
+  Fixture& f = fx();
+  GridTrajectory grid = initial_grid();
+  CovarianceModel cov_p, cov_o;
+  cov_p.set_constant(s0);
+  cov_o.set_constant(1e-2);
+  run_repetition(f, grid, [&](double, PhaseTick& t) {
+    t.p_m = t.p_l + offset;
+    t.q_m = t.q_l;
+    t.dp_rate = rate_term;
+  });
+  for (std::size_t k = 0; k < kB; ++k) COOP_CHECK_NEAR_MAT(rate_term, f.sampler.mean(k).dp_rate, 1e-12);
+  apply_update(f, cov_p, cov_o, zeta, grid);
+  const Vec3 spread = offset + rate_term;
+  const Mat3 expected = (1 - zeta) * s0 * Mat3::Identity() + zeta * spread * spread.transpose();
+  double worst = 0, worst_mean = 0;
+  for (std::size_t k = kB / 20; k < kB - kB / 20; ++k) {
+    const double s = double(k) / double(kB - 1);
+    worst = std::max(worst, (cov_p.at_grid(f.table, k) - expected).norm() / expected.norm());
+    worst_mean = std::max(worst_mean, (grid.p[k] - (path(s) + zeta * offset)).norm());
+  }
+  CHECK(worst <= 0.01);
+  CHECK(worst_mean <= 1e-3);
+  // a non-finite rate term is refused like any other non-finite sample
+  PhaseTick bad;
+  bad.dp_rate = Vec3(0, NAN, 0);
+  CHECK(f.sampler.add(bad) == Status::kNonFinite);
+}
+
 TEST(Repetition, ZetaOutOfRangeAndIncompleteRepetitionAreRefused) {
   Fixture& f = fx();
   GridTrajectory grid = initial_grid();

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "coop/controller/controller.hpp"
 #include "coop/math/quaternion.hpp"
@@ -19,9 +21,11 @@ using test::guide;
 // A big object (static storage in firmware; on the heap in this test to keep the stack small).
 std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false,
                               StiffnessMode mode = StiffnessMode::kAcceleration,
-                              const LeadBoundParams& lead_bound = LeadBoundParams{}, bool goal_from_settled_pose = true) {
+                              const LeadBoundParams& lead_bound = LeadBoundParams{}, bool goal_from_settled_pose = true,
+                              bool spread_from_impedance_force = false) {
   std::unique_ptr<Rig> r(new Rig);
   ControllerParams p;
+  p.spread_from_impedance_force = spread_from_impedance_force;
   p.track_orientation_variance = track_orientation_variance;
   p.lead_bound = lead_bound;
   p.goal_from_settled_pose = goal_from_settled_pose;
@@ -227,6 +231,48 @@ TEST(Controller, TheGoalMovesByZetaTimesTheMeasuredDeviationInTheForceMode) {
 TEST(Controller, TheGoalMovesByZetaTowardWhereThePlateSettled) {
   goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kAcceleration, true);
   goal_moves_by_zeta_times_the_measured_deviation(StiffnessMode::kForce, true);
+}
+
+TEST(Controller, TheSpreadFromTheImpedanceForceIsSampledFromTheLawsDampingAndStiffness) {
+  // the person sways the plate across the path; with spread_from_impedance_force every grid point's dp_rate is
+  // K_ap^-1 D_ap (p_m' - p_l') of the law one tick before the sample (interpolated in nominal time like p_m),
+  // and zero without the option (the paper's (31))
+  for (const bool force_spread : {false, true}) {
+    auto r = make_rig(false, StiffnessMode::kForce, LeadBoundParams{}, true, force_spread);
+    demonstrate(*r);
+    go_back(*r);
+    CHECK(ok(r->controller.start_repetition()));
+    std::vector<std::pair<double, Vec3>> ticks;  // (nominal time of the sample, the expected rate term)
+    int n = 0;
+    while (r->controller.state() == ControllerState::kCooperating && n < 60000) {
+      Vec3 expected = Vec3::Zero();  // the first sample: nothing from before the repetition
+      if (r->out.state == ControllerState::kCooperating) {
+        expected = r->out.K_ap.llt().solve(-(r->out.D_ap * r->out.task.e_av));
+      }
+      (void)r->tick(Vec3(0, 3.0 * std::sin(2 * M_PI * 1.5 * 1e-3 * n), 0));
+      ticks.emplace_back(std::log(1.0 / r->out.x) / config::kAlphaX, expected);
+      ++n;
+    }
+    CHECK(r->controller.sampler().complete());
+    double worst = 0, largest = 0;
+    std::size_t j = 1;
+    for (std::size_t k = 1; k < PhaseSampler::kBins; ++k) {
+      const double s_k = double(k) / double(PhaseSampler::kBins - 1);
+      while (j + 1 < ticks.size() && ticks[j].first < s_k) ++j;
+      const double u = (s_k - ticks[j - 1].first) / (ticks[j].first - ticks[j - 1].first);
+      const Vec3 want = force_spread ? Vec3(ticks[j - 1].second + u * (ticks[j].second - ticks[j - 1].second))
+                                     : Vec3(Vec3::Zero());
+      const Vec3 got = r->controller.sampler().mean(k).dp_rate;
+      worst = std::max(worst, (got - want).norm());
+      largest = std::max(largest, got.norm());
+    }
+    CHECK(worst <= 1e-9);
+    if (force_spread) {
+      CHECK(largest > 1e-3);  // millimetres: the sway's velocity through the damping, over the stiffness
+    } else {
+      CHECK(largest == 0.0);
+    }
+  }
 }
 
 TEST(Controller, HoldingBackSlowsTheRepetitionAndTheNextOneIsLonger) {

@@ -35,7 +35,7 @@ bool take(const nlohmann::json& j, const char* key, T& out, std::string& error) 
 
 const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check", "sloppy_scope",
-    "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "zeta_sigma", "covariance_about_updated_mean", "K_rp", "K_aq", "K_rq", "K_ap_initial", "v0",
+    "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "zeta_sigma", "covariance_about_updated_mean", "spread_from_impedance_force", "K_rp", "K_aq", "K_rq", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "speed_switch", "force_damping", "damping_ratio", "k_ao", "eps",
     "gamma1", "gamma2", "gamma3", "lambda", "free_lead_m", "stop_lead_m", "goal_from_settled_pose", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
     "coworker_max_force_N", "coworker_grip", "coworker_placement", "release_phases",
@@ -66,6 +66,7 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "csv_decimation", s.csv_decimation, error) && take(j, "zeta", s.zeta, error) &&
       take(j, "zeta_sigma", s.zeta_sigma, error) &&
       take(j, "covariance_about_updated_mean", s.covariance_about_updated_mean, error) &&
+      take(j, "spread_from_impedance_force", s.spread_from_impedance_force, error) &&
       take(j, "K_rp", s.K_rp, error) && take(j, "K_aq", s.K_aq, error) && take(j, "K_rq", s.K_rq, error) && take(j, "K_ap_initial", s.K_ap_initial, error) && take(j, "v0", s.v0, error) &&
       take(j, "preferred_duration_s", s.preferred_duration_s, error) &&
       take(j, "demo_slowness", s.demo_slowness, error) && take(j, "dwell_s", s.dwell_s, error) &&
@@ -184,6 +185,7 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"zeta", s.zeta},
                         {"zeta_sigma", s.zeta_sigma},
                         {"covariance_about_updated_mean", s.covariance_about_updated_mean},
+                        {"spread_from_impedance_force", s.spread_from_impedance_force},
                         {"K_rp", s.K_rp},
                         {"K_aq", s.K_aq},
                         {"K_rq", s.K_rq},
@@ -524,6 +526,7 @@ ControllerParams controller_params(const Scenario& sc) {
   p.zeta = sc.zeta;
   p.zeta_sigma = sc.zeta_sigma;
   p.covariance_about_updated_mean = sc.covariance_about_updated_mean;
+  p.spread_from_impedance_force = sc.spread_from_impedance_force;
   p.gains.K_rp = Vec3::Constant(sc.K_rp);
   p.gains.D_rp = Vec3::Constant(2.0 * std::sqrt(sc.K_rp));
   p.gains.K_aq = Vec3::Constant(sc.K_aq);

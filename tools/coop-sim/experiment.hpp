@@ -52,6 +52,7 @@ struct Scenario {
   double zeta = 0.4;                    ///< learning factor of (30)-(32)
   double zeta_sigma = 0;                ///< the covariance's own forgetting factor in (31); 0: zeta (the paper)
   bool covariance_about_updated_mean = false;  ///< (31) about the updated mean (beyond the paper)
+  bool spread_from_impedance_force = false;    ///< (31)'s spread from the impedance's force (beyond the paper)
   double K_rp = 800.0;                  ///< relative stiffness [paper's N/m]
   /// Rotational stiffness of the absolute and the relative task [Nm/rad in the force mode, 1/s^2 in the
   /// acceleration mode]; not in the paper (ImpedanceGains' defaults: like the positions).

@@ -28,7 +28,7 @@ Scalar PhaseSampler::nominal_time(Scalar x) const noexcept { return -std::log(x)
 
 Status PhaseSampler::add(const PhaseTick& t) noexcept {
   if (!std::isfinite(t.x) || !(t.x > Scalar(0)) || t.x > Scalar(1) || !t.p_l.allFinite() || !t.p_m.allFinite() ||
-      !std::isfinite(t.nu) || !unit(t.q_l) || !unit(t.q_m)) {
+      !std::isfinite(t.nu) || !t.dp_rate.allFinite() || !unit(t.q_l) || !unit(t.q_m)) {
     return Status::kNonFinite;
   }
   const Scalar s_now = nominal_time(t.x);
@@ -37,7 +37,7 @@ Status PhaseSampler::add(const PhaseTick& t) noexcept {
   if (!has_prev_) {
     // The first tick fills the grid points at or before its phase (normally just k = 0 at x = 1).
     while (filled_ < kBins && Scalar(filled_) * ds <= s_now) {
-      grid_[filled_] = PhaseBinMean{t.p_l, t.p_m, t.q_l, t.q_m, t.nu};
+      grid_[filled_] = PhaseBinMean{t.p_l, t.p_m, t.q_l, t.q_m, t.nu, t.dp_rate};
       ++filled_;
       ++count;
     }
@@ -52,6 +52,7 @@ Status PhaseSampler::add(const PhaseTick& t) noexcept {
       g.q_l = slerp_unit(prev_.q_l, t.q_l, u);
       g.q_m = slerp_unit(prev_.q_m, t.q_m, u);
       g.nu = prev_.nu + u * (t.nu - prev_.nu);
+      g.dp_rate = prev_.dp_rate + u * (t.dp_rate - prev_.dp_rate);
       ++filled_;
       ++count;
     }

@@ -61,7 +61,7 @@ Status RepetitionUpdate::step(const PhaseTable& table, std::size_t max_bins, boo
     }
     const Vec3 dp = m.p_m - m.p_l;                                             // Delta p, before the update
     next_.p[k] = m.p_l + zeta_ * dp;                                           // (30)
-    const Vec3 spread = spread_scale_ * dp;                                    // Delta p, or p_m - p_l+1
+    const Vec3 spread = spread_scale_ * (dp + m.dp_rate);                      // Delta p, or p_m - p_l+1
     const Mat3 Sigma = (Scalar(1) - zeta_sigma_) * cov_p_.at_grid(table, k) + zeta_sigma_ * spread * spread.transpose();  // (31)
     const Vec3 omega = orientation_error(m.q_m, m.q_l);                        // (32): 2 log(q_m * conj(q_l))
     next_.q[k] = (quat_from_rotation_vector(zeta_ * omega) * m.q_l).normalized();  // exp(zeta omega / 2) * q_l

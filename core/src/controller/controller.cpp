@@ -126,6 +126,7 @@ Status Controller::start_repetition() noexcept {
   reset(c.lead);
   c.settling = false;
   c.settling_s = 0;
+  c.dp_rate.setZero();
   c.settled_s = 0;
   reset_from(c.stiffness, model_.params.stiffness, data_.applied.K_ap);
   // The path frame and the tangent of (38) start from the DMP's first non-zero velocity: from rest, v(dt) has
@@ -304,6 +305,13 @@ Status Controller::tick(const ControllerInput& in, ControllerOutput& out) noexce
       data_.gains.null_space_torque.setZero();
     const ImpedanceGains& gains = apply_gains(model_, data_);
     out.status = control_tick(ms.arms[0], ms.arms[1], in.qd, data_.reference, gains, p.control, data_.control, co);
+    if (p.spread_from_impedance_force && data_.state == ControllerState::kCooperating) {
+      // the damping's share of the force across the path as a displacement of the spring: K_ap^-1 D_ap Delta p'
+      // with Delta p' = p_m' - p_l' = -e_av (K_ap's eigenvalues are >= k_min > 0 while cooperating)
+      const Eigen::LLT<Mat3> llt(gains.K_ap);
+      const Vec3 r = llt.info() == Eigen::Success ? Vec3(llt.solve(-(co.D_ap * co.task.e_av))) : Vec3::Zero();
+      data_.cooperation.dp_rate = r.allFinite() ? r : Vec3::Zero();
+    }
     if (out.status == Status::kFallback || out.status == Status::kNonFinite) fault(data_, out.status);
   } else {
     release_gains(data_);

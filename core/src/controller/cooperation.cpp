@@ -66,6 +66,7 @@ bool step_cooperation(const ControllerModel& m, ControllerData& d) noexcept {
   sample.p_m = d.measured.task.p_a;
   sample.q_m = same_hemisphere(d.measured.task.q_a, a.q);
   sample.nu = nu;  // (38)'s value: the wait of the lead bound is not learned
+  sample.dp_rate = c.dp_rate;  // zero unless spread_from_impedance_force
   const Status added = c.sampler.add(sample);
   if (!ok(added)) d.last_error = added;
   if (c.sampler.complete()) {  // x passed x_min: lines 12-13 by the background from now on

@@ -31,6 +31,10 @@ struct PhaseTick {
   Vec3 p_m = Vec3::Zero();        ///< measured absolute position p_a,m [m]
   Quat q_m = Quat::Identity();    ///< measured absolute orientation q_a,m
   Scalar nu = 1.0;                ///< speed scaling used on this tick = nu_{l+1}(x) of (38)
+  /// Added to Delta p = p_m - p_l in the covariance update (31) only [m]: zero for the paper's (31); with
+  /// ControllerParams::spread_from_impedance_force, K_ap^-1 D_ap (p_m' - p_l'), the damping's share of the
+  /// impedance's force expressed as a displacement of its spring.
+  Vec3 dp_rate = Vec3::Zero();
 };
 
 /// The sample at one grid point.
@@ -38,6 +42,7 @@ struct PhaseBinMean {
   Vec3 p_l = Vec3::Zero(), p_m = Vec3::Zero();
   Quat q_l = Quat::Identity(), q_m = Quat::Identity();
   Scalar nu = 1.0;
+  Vec3 dp_rate = Vec3::Zero();  ///< PhaseTick::dp_rate
 };
 
 class PhaseSampler {

@@ -82,6 +82,8 @@ struct CooperationData {
   Vec3 p_al_prev = Vec3::Zero();           ///< the last commanded absolute position (for (38))
   Vec3 t_prev = Vec3::UnitZ();             ///< the last path tangent (for (38))
   Vec3 orientation_factor = Vec3::Ones();  ///< update_orientation_factor (track_orientation_variance)
+  /// spread_from_impedance_force: K_ap^-1 D_ap (p_m' - p_l') of the last tick's law (PhaseTick::dp_rate)
+  Vec3 dp_rate = Vec3::Zero();
   // goal_from_settled_pose: Adapting waits for the plate to settle before it posts the update
   bool settling = false;
   Scalar settling_s = 0;                   ///< time in Adapting so far [s]

@@ -32,6 +32,11 @@ struct ControllerParams {
   /// Beyond the paper (off: the paper's (31)): the covariance about the updated mean, Delta p' = p_m - p_l+1 =
   /// (1 - zeta) Delta p in (31), so the part of a shift the mean (30) has already taken is not counted as spread.
   bool covariance_about_updated_mean = false;
+  /// Beyond the paper (off: the paper's (31)): the spread of (31) is the impedance's force across the path over
+  /// its stiffness, K_ap^-1 (K_ap Delta p + D_ap Delta p') = Delta p + K_ap^-1 D_ap Delta p': what the person
+  /// pushed, not only how far the damped plate gave way (docs/adaptation.md "The spread from the impedance's
+  /// force"). The mean (30) stays the paper's.
+  bool spread_from_impedance_force = false;
   /// Beyond the paper (off by default): track the orientation variance Sigma_o (3x3, tangent space, tau_b)
   /// across repetitions like (31) and adapt the rotational stiffness the same way as (34)-(36)
   /// (update_orientation_factor, coop/adapt/stiffness.hpp).
