@@ -213,3 +213,24 @@ TEST(RunConfig, TheLeadBoundTheSettledGoalAndTheFrictionCompensationAreTakenAndC
   j["controller"] = {{"friction_compensation", 1.5}};
   CHECK(mentions(refused(j), "'controller.friction_compensation' 1.5 is not in [0, 1]"));
 }
+
+TEST(RunConfig, TheSpreadFromTheImpedanceForceAndItsGainsKeepTheInitialStiffness) {
+  json j = fri_config();
+  j["controller"] = {{"spread_from_impedance_force", true}, {"k_ao", 0.04}, {"eps", 2e-5}};
+  RunConfig config;
+  std::string error;
+  CHECK(config_from_json(j, config, error));
+  CHECK(config.controller.spread_from_impedance_force);
+  DOUBLES_EQUAL(0.04, config.controller.stiffness.k_ao, 0);
+  DOUBLES_EQUAL(2e-5, config.controller.stiffness.eps, 0);
+  const auto& s = config.controller.stiffness;
+  DOUBLES_EQUAL(100.0, s.k_ao / (s.s0 + s.eps), 1e-9);  // the paper's initial 100 N/m across the path
+  DOUBLES_EQUAL(3.8e-4, s.s0, 1e-15);
+  RunConfig defaults;
+  CHECK(config_from_json(fri_config(), defaults, error));
+  CHECK_FALSE(defaults.controller.spread_from_impedance_force);  // the paper's (31) by default
+  DOUBLES_EQUAL(1.9e-4, defaults.controller.stiffness.s0, 1e-15);
+  // an eps so large that no positive s_0 gives 100 N/m
+  j["controller"] = {{"k_ao", 0.02}, {"eps", 5e-4}};
+  CHECK(mentions(refused(j), "'controller.k_ao' over 'controller.eps' must give more than the initial 100 N/m"));
+}

@@ -232,12 +232,15 @@ bool read_controller(Reader r, ControllerParams& p) {
   if (!r.only({"stiffness_mode", "force_damping", "damping_ratio", "zeta", "k_az", "k_min", "max_stiffness_rate",
                "max_absolute_force_N", "max_absolute_moment_Nm", "max_relative_force_N", "max_relative_moment_Nm",
                "tau_rate_max", "K_rp", "K_aq", "K_rq", "demo_absolute_damping", "return_duration_s", "adapt_speed",
-               "friction_compensation", "goal_from_settled_pose", "free_lead_m", "stop_lead_m"})) {
+               "friction_compensation", "goal_from_settled_pose", "free_lead_m", "stop_lead_m", "k_ao", "eps",
+               "spread_from_impedance_force"})) {
     return false;
   }
   std::string mode = p.control.mode == StiffnessMode::kForce ? "force" : "acceleration";
   std::string damping = p.control.force_damping == ForceModeDamping::kInertia ? "inertia" : "gains";
   double K_rp = p.gains.K_rp.x(), K_aq = p.gains.K_aq.x(), K_rq = p.gains.K_rq.x();
+  // the initial across-path stiffness k_a,o / (s_0 + eps) stays what it is when k_a,o or eps change
+  const double initial_stiffness_Npm = p.stiffness.k_ao / (p.stiffness.s0 + p.stiffness.eps);
   const bool good =
       r.choice("stiffness_mode", {"force", "acceleration"}, mode) && r.choice("force_damping", {"inertia", "gains"}, damping) &&
       r.real("damping_ratio", 0, 4, p.control.damping_ratio, true) && r.real("zeta", 0, 1, p.zeta) &&
@@ -253,8 +256,15 @@ bool read_controller(Reader r, ControllerParams& p) {
       r.real("return_duration_s", 0.5, 60, p.return_duration_s) && r.boolean("adapt_speed", p.adapt_speed) &&
       r.real("friction_compensation", 0, 1, p.control.friction_compensation) &&
       r.boolean("goal_from_settled_pose", p.goal_from_settled_pose) &&
-      r.real("free_lead_m", 0, 0.5, p.lead_bound.free_lead_m) && r.real("stop_lead_m", 0, 1, p.lead_bound.stop_lead_m, true);
+      r.real("free_lead_m", 0, 0.5, p.lead_bound.free_lead_m) && r.real("stop_lead_m", 0, 1, p.lead_bound.stop_lead_m, true) &&
+      r.real("k_ao", 0, 1, p.stiffness.k_ao, true) && r.real("eps", 0, 1e-2, p.stiffness.eps, true) &&
+      r.boolean("spread_from_impedance_force", p.spread_from_impedance_force);
   if (!good) return false;
+  p.stiffness.s0 = p.stiffness.k_ao / initial_stiffness_Npm - p.stiffness.eps;
+  if (!(p.stiffness.s0 > 0)) {
+    return r.fail("'controller.k_ao'", "over 'controller.eps' must give more than the initial " +
+                                           std::to_string(int(initial_stiffness_Npm)) + " N/m");
+  }
   p.control.mode = mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
   p.control.force_damping = damping == "inertia" ? ForceModeDamping::kInertia : ForceModeDamping::kGains;
   p.gains.K_rp = Vec3::Constant(K_rp);
