@@ -4,6 +4,7 @@
 // are reported, not asserted; docs/experiment.md ("Results") says why.
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -145,6 +146,44 @@ TEST(Experiment, WithTheUnitMassDampingOfEquationThirtySevenTheContrastTargetIsM
   // the damping this form gives the ~14 kg absolute task: under-damped (what the default form corrects)
   CHECK(r.law.min_absolute_damping_ratio.has_value());
   if (r.law.min_absolute_damping_ratio) CHECK(*r.law.min_absolute_damping_ratio < 0.5);
+}
+
+TEST(Experiment, WithTheSpreadFromTheImpedanceForceAndTheLeadBoundTheRobotRelearnsWithinSixRepetitions) {
+  // two selectable readings beyond the paper together (docs/adaptation.md "The spread from the impedance's
+  // force", "A command that waits for the person"), with k_a,o and eps x 2 (the same 100 N/m initial and
+  // 2000 N/m upper bound); seed 2, measured: rep 8 precise / initial 3.43, precise / free 2.06, relearned after 5
+  Scenario sc;
+  sc.write_files = false;
+  sc.sloppy_check = false;
+  sc.seed = 2;
+  sc.spread_from_impedance_force = true;
+  sc.k_ao = 0.04;
+  sc.eps = 2e-5;
+  sc.free_lead_m = 0.015;
+  sc.stop_lead_m = 0.03;
+  const ExperimentResult r = run_scenario(sc);
+  if (r.repetitions.size() < 9u) FAIL("fewer than 9 repetitions");
+  DOUBLES_EQUAL(100.0, r.initial_stiffness_Npm, 1e-9);
+  const RepetitionResult& eighth = r.repetitions[7];
+  CHECK(eighth.final_error_m <= 0.005);
+  CHECK(eighth.stiffness_orthogonal_precise_Npm >= 3.0 * r.initial_stiffness_Npm);
+  CHECK(eighth.stiffness_orthogonal_precise_Npm >= 2.0 * eighth.stiffness_orthogonal_free_Npm);
+  // relearned: the learned goal within 1 cm within 5 repetitions after the move, and precise >= 2x free again
+  // (relearn_repetitions <= 6); the better final error of the first two after the move <= 5 mm
+  CHECK(r.relearn_repetitions.has_value());
+  if (r.relearn_repetitions) CHECK(*r.relearn_repetitions <= 6);
+  int goal_within = 0;
+  for (std::size_t i = 8; i < r.repetitions.size() && goal_within == 0; ++i)
+    if (r.repetitions[i].learned_goal_error_m <= 0.01) goal_within = int(i) - 7;
+  std::printf("learned goal within 1 cm after %d repetitions, relearned after %d\n", goal_within,
+              r.relearn_repetitions ? *r.relearn_repetitions : -1);
+  CHECK(goal_within >= 1 && goal_within <= 5);
+  CHECK(std::min(r.repetitions[8].final_error_m, r.repetitions.size() > 9 ? r.repetitions[9].final_error_m : 1.0) <=
+        0.005);
+  for (const RepetitionResult& x : r.repetitions) {
+    CHECK(x.max_relative_position_error_m <= 0.002);
+    CHECK(x.max_relative_orientation_error_deg <= 1.0);
+  }
 }
 
 #else
