@@ -18,7 +18,9 @@ void to_controller_input(const RobotState& state, ControllerInput& in) noexcept 
     in.q.segment<kJointsPerArm>(first) = state.arm[a].q;
     in.qd.segment<kJointsPerArm>(first) = state.arm[a].qd;
     in.arm[a] = to_arm_link(state.arm[a].status);
+    in.tau_external.segment<kJointsPerArm>(first) = state.arm[a].tau_external;
   }
+  in.has_tau_external = state.arm[0].has_tau_external && state.arm[1].has_tau_external;
 }
 
 Status ControlCycle::read(RobotPort& port) noexcept {

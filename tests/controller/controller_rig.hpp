@@ -21,6 +21,9 @@ struct ControllerRig {
   /// The applied gains' largest change between two ticks over the rig's life: K_ap (Frobenius) and K_aq (per axis).
   double max_K_ap_step = 0, max_K_aq_step = 0;
   bool has_last_gains = false;
+  /// Report the external joint torques of the person's force, J_i^T (F / 2) at the plant's configuration (a
+  /// torque-sensing arm like the LWR-4 under FRI; the plant's object is in the arm model, so without its load).
+  bool report_tau_external = false;
   Mat3 last_K_ap = Mat3::Zero();
   Vec3 last_K_aq = Vec3::Zero();
 
@@ -42,6 +45,13 @@ struct ControllerRig {
     in.q = plant.q;
     in.qd = plant.qd;
     in.arm = {arm1, arm2};
+    if (report_tau_external) {
+      std::array<ArmKinDyn, 2> arms;
+      (void)compute_bimanual_tick(plant.model, plant.data, plant.q, plant.qd, arms);
+      in.tau_external.head<7>() = arms[0].J.topRows<3>().transpose() * (0.5 * F);
+      in.tau_external.tail<7>() = arms[1].J.topRows<3>().transpose() * (0.5 * F);
+      in.has_tau_external = true;
+    }
     const Status s = controller.tick(in, out);
     if (has_last_gains) {
       max_K_ap_step = std::max(max_K_ap_step, (out.K_ap - last_K_ap).norm());

@@ -26,6 +26,7 @@ std::unique_ptr<Rig> make_rig(bool track_orientation_variance = false,
   std::unique_ptr<Rig> r(new Rig);
   ControllerParams p;
   p.spread_from_impedance_force = spread_from_impedance_force;
+  p.external_torques_include_object = false;  // the rig's torques are the person's alone (report_tau_external)
   p.track_orientation_variance = track_orientation_variance;
   p.lead_bound = lead_bound;
   p.goal_from_settled_pose = goal_from_settled_pose;
@@ -302,7 +303,7 @@ TEST(Controller, HoldingBackSlowsTheRepetitionAndTheNextOneIsLonger) {
 TEST(Controller, WithTheLeadBoundTheCommandWaitsForAPersonWhoHoldsBack) {
   // the same person twice: from 30 % of the path on, holds the plate back for 1.5 s against the command's
   // direction; (38) alone lets the command run ahead by up to ln(nu_max) / lambda, the lead bound stops it
-  // near stop_lead_m
+  // near stop_lead_m. The arms report the person's force (external joint torques): the default gate opens on it.
   int held = 0;
   Vec3 direction = Vec3::Zero();
   auto hold_back = [&](Rig& rr) {
@@ -324,10 +325,12 @@ TEST(Controller, WithTheLeadBoundTheCommandWaitsForAPersonWhoHoldsBack) {
       lb.stop_lead_m = 0.015;
     }
     auto r = make_rig(false, StiffnessMode::kAcceleration, lb);
+    r->report_tau_external = true;
     demonstrate(*r);
     go_back(*r);
     ticks[bounded] = cooperate(*r, [&](Rig& rr) {
-      lead_max[bounded] = std::max(lead_max[bounded], rr.out.command_lead_m);
+      // while the person holds back (after it, nobody pulls: the gate lets the command go on)
+      if (held > 0 && held < 1500) lead_max[bounded] = std::max(lead_max[bounded], rr.out.command_lead_m);
       rate_min[bounded] = std::min(rate_min[bounded], rr.out.phase_rate_factor);
       return hold_back(rr);
     });
@@ -340,6 +343,58 @@ TEST(Controller, WithTheLeadBoundTheCommandWaitsForAPersonWhoHoldsBack) {
   CHECK(lead_max[1] < 0.015 + 0.001);
   CHECK(rate_min[1] < 0.1);             // the phase really stopped for a while
   CHECK(ticks[1] > ticks[0]);           // the command waited, so the repetition took longer
+}
+
+TEST(Controller, TheLeadBoundsGateReadsThePersonsForceAndLetsAPlateNobodyPushesGo) {
+  // the person's force against the command's direction, from the external joint torques, is -t . F to the
+  // regularisation's 1e-6; a plate that lags with nobody pushing (no force) never makes the command wait with
+  // the person-force gate, and with the lead alone (kAlways) it waits for good: the command stops at the lead
+  // where the robot's pull on the plate no longer brings it (the release of docs/adaptation.md)
+  LeadBoundParams lb;
+  lb.free_lead_m = 0.0004;  // small: the rig's frictionless plant lags the command by about a millimetre only
+  lb.stop_lead_m = 0.0008;
+  double worst_force = 0, largest_force = 0;
+  auto r = make_rig(false, StiffnessMode::kAcceleration, lb);
+  r->report_tau_external = true;
+  demonstrate(*r);
+  go_back(*r);
+  Vec3 F_prev = Vec3::Zero();
+  (void)cooperate(*r, [&](Rig& rr) {
+    if (rr.out.state == ControllerState::kCooperating) {
+      CHECK(rr.out.person_force_measured);
+      const double expected = -rr.out.R_bp.col(2).dot(F_prev);
+      worst_force = std::max(worst_force, std::abs(rr.out.person_hold_force_N - expected));
+      largest_force = std::max(largest_force, std::abs(expected));
+    }
+    const Vec3 v = rr.out.reference.absolute.v;
+    F_prev = Vec3(v.norm() > 1e-3 ? Vec3(6.0 * v.normalized() + Vec3(0, 3, 0)) : Vec3(Vec3::Zero()));  // pushing along
+    return F_prev;
+  });
+  CHECK(largest_force > 5.0);
+  CHECK(worst_force <= 1e-4 * largest_force);
+  double rate_min[2] = {1, 1}, lead_max[2] = {0, 0};
+  int ticks[2] = {0, 0};
+  for (const LeadBoundGate gate : {LeadBoundGate::kPersonForce, LeadBoundGate::kAlways}) {
+    lb.gate = gate;
+    auto q = make_rig(false, StiffnessMode::kAcceleration, lb);
+    q->report_tau_external = true;
+    demonstrate(*q);
+    go_back(*q);
+    const int i = gate == LeadBoundGate::kAlways ? 1 : 0;
+    CHECK(ok(q->controller.start_repetition()));
+    for (; ticks[i] < 20000 && q->controller.state() != ControllerState::kReady; ++ticks[i]) {
+      (void)q->tick();
+      rate_min[i] = std::min(rate_min[i], q->out.phase_rate_factor);
+      lead_max[i] = std::max(lead_max[i], q->out.command_lead_m);
+    }
+    // the gate: the repetition ends as (38) alone would; the lead alone: still waiting after 20 s
+    CHECK(q->controller.state() == (i == 0 ? ControllerState::kReady : ControllerState::kCooperating));
+  }
+  printf("\n  nobody pushing: lead %.1f / %.1f mm, rate factor >= %.3f / %.3f, %d / %d ticks (person-force gate / lead "
+         "alone)\n", 1e3 * lead_max[0], 1e3 * lead_max[1], rate_min[0], rate_min[1], ticks[0], ticks[1]);
+  CHECK(lead_max[0] > lb.stop_lead_m);  // the plate does lag the command
+  DOUBLES_EQUAL(1.0, rate_min[0], 0);   // the gate stays shut: the command never waits
+  CHECK(rate_min[1] < 0.5);             // on the lead alone it waits for a plate nobody brings
 }
 
 TEST(Controller, NonFiniteMeasurementFaultsWithSafeTorques) {

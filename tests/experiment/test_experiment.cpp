@@ -161,6 +161,7 @@ TEST(Experiment, WithTheSpreadFromTheImpedanceForceAndTheLeadBoundTheRobotRelear
   sc.eps = 2e-5;
   sc.free_lead_m = 0.015;
   sc.stop_lead_m = 0.03;
+  sc.lead_bound_gate = "always";  // on the lead alone (the simulated person holds back with only 2-5 N)
   const ExperimentResult r = run_scenario(sc);
   if (r.repetitions.size() < 9u) FAIL("fewer than 9 repetitions");
   DOUBLES_EQUAL(100.0, r.initial_stiffness_Npm, 1e-9);

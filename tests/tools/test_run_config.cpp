@@ -208,6 +208,14 @@ TEST(RunConfig, TheLeadBoundTheSettledGoalAndTheFrictionCompensationAreTakenAndC
   CHECK(defaults.controller.goal_from_settled_pose);           // the reading of Algorithm 1 by default
   DOUBLES_EQUAL(0.0, defaults.controller.lead_bound.free_lead_m, 0);  // the paper's (38) by default
   DOUBLES_EQUAL(0.0, defaults.controller.control.friction_compensation, 0);
+  CHECK(defaults.controller.lead_bound.gate == coop::LeadBoundGate::kPersonForce);
+  CHECK(defaults.controller.external_torques_include_object);
+  j["controller"] = {{"free_lead_m", 0.015}, {"lead_bound_gate", "always"}, {"external_torques_include_object", false}};
+  CHECK(config_from_json(j, config, error));
+  CHECK(config.controller.lead_bound.gate == coop::LeadBoundGate::kAlways);
+  CHECK_FALSE(config.controller.external_torques_include_object);
+  j["controller"] = {{"lead_bound_gate", "sometimes"}};
+  CHECK(mentions(refused(j), "lead_bound_gate"));
   j["controller"] = {{"free_lead_m", 0.04}, {"stop_lead_m", 0.03}};  // the gate must close after it opens
   CHECK(mentions(refused(j), "'controller' is refused by the controller's validation"));
   j["controller"] = {{"friction_compensation", 1.5}};

@@ -233,11 +233,12 @@ bool read_controller(Reader r, ControllerParams& p) {
                "max_absolute_force_N", "max_absolute_moment_Nm", "max_relative_force_N", "max_relative_moment_Nm",
                "tau_rate_max", "K_rp", "K_aq", "K_rq", "demo_absolute_damping", "return_duration_s", "adapt_speed",
                "friction_compensation", "goal_from_settled_pose", "free_lead_m", "stop_lead_m", "k_ao", "eps",
-               "spread_from_impedance_force"})) {
+               "spread_from_impedance_force", "lead_bound_gate", "external_torques_include_object"})) {
     return false;
   }
   std::string mode = p.control.mode == StiffnessMode::kForce ? "force" : "acceleration";
   std::string damping = p.control.force_damping == ForceModeDamping::kInertia ? "inertia" : "gains";
+  std::string gate = p.lead_bound.gate == LeadBoundGate::kAlways ? "always" : "person-force";
   double K_rp = p.gains.K_rp.x(), K_aq = p.gains.K_aq.x(), K_rq = p.gains.K_rq.x();
   // the initial across-path stiffness k_a,o / (s_0 + eps) stays what it is when k_a,o or eps change
   const double initial_stiffness_Npm = p.stiffness.k_ao / (p.stiffness.s0 + p.stiffness.eps);
@@ -258,7 +259,9 @@ bool read_controller(Reader r, ControllerParams& p) {
       r.boolean("goal_from_settled_pose", p.goal_from_settled_pose) &&
       r.real("free_lead_m", 0, 0.5, p.lead_bound.free_lead_m) && r.real("stop_lead_m", 0, 1, p.lead_bound.stop_lead_m, true) &&
       r.real("k_ao", 0, 1, p.stiffness.k_ao, true) && r.real("eps", 0, 1e-2, p.stiffness.eps, true) &&
-      r.boolean("spread_from_impedance_force", p.spread_from_impedance_force);
+      r.boolean("spread_from_impedance_force", p.spread_from_impedance_force) &&
+      r.choice("lead_bound_gate", {"person-force", "always"}, gate) &&
+      r.boolean("external_torques_include_object", p.external_torques_include_object);
   if (!good) return false;
   p.stiffness.s0 = p.stiffness.k_ao / initial_stiffness_Npm - p.stiffness.eps;
   if (!(p.stiffness.s0 > 0)) {
@@ -267,6 +270,7 @@ bool read_controller(Reader r, ControllerParams& p) {
   }
   p.control.mode = mode == "force" ? StiffnessMode::kForce : StiffnessMode::kAcceleration;
   p.control.force_damping = damping == "inertia" ? ForceModeDamping::kInertia : ForceModeDamping::kGains;
+  p.lead_bound.gate = gate == "always" ? LeadBoundGate::kAlways : LeadBoundGate::kPersonForce;
   p.gains.K_rp = Vec3::Constant(K_rp);
   p.gains.D_rp = Vec3::Constant(2 * std::sqrt(K_rp));  // (37); the force mode's default takes it from the inertia
   p.gains.K_aq = Vec3::Constant(K_aq);

@@ -37,7 +37,7 @@ const char* const kScenarioKeys[] = {
     "plant", "transport", "seed", "repetitions", "max_relearn_repetitions", "displacement_y_m", "sloppy", "sloppy_check", "sloppy_scope",
     "realtime", "output_dir", "write_files", "csv_decimation", "zeta", "zeta_sigma", "covariance_about_updated_mean", "spread_from_impedance_force", "K_rp", "K_aq", "K_rq", "K_ap_initial", "v0",
     "preferred_duration_s", "demo_slowness", "dwell_s", "max_repetition_s", "stiffness_mode", "across_path_form", "speed_switch", "force_damping", "damping_ratio", "k_ao", "eps",
-    "gamma1", "gamma2", "gamma3", "lambda", "free_lead_m", "stop_lead_m", "goal_from_settled_pose", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
+    "gamma1", "gamma2", "gamma3", "lambda", "free_lead_m", "stop_lead_m", "lead_bound_gate", "hold_force_start_N", "hold_force_full_N", "goal_from_settled_pose", "joint_limit_gain", "joint_limit_zone_rad", "friction_scale", "friction_compensation", "friction_smoothing_velocity_radps", "coworker_stiffness_Npm", "coworker_damping_Nspm",
     "coworker_max_force_N", "coworker_grip", "coworker_placement", "release_phases",
     "goal_drift_m_per_repetition"};
 
@@ -77,6 +77,8 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
       take(j, "k_ao", s.k_ao, error) && take(j, "eps", s.eps, error) && take(j, "gamma1", s.gamma1, error) &&
       take(j, "gamma2", s.gamma2, error) && take(j, "gamma3", s.gamma3, error) && take(j, "lambda", s.lambda, error) &&
       take(j, "free_lead_m", s.free_lead_m, error) && take(j, "stop_lead_m", s.stop_lead_m, error) &&
+      take(j, "lead_bound_gate", s.lead_bound_gate, error) &&
+      take(j, "hold_force_start_N", s.hold_force_start_N, error) && take(j, "hold_force_full_N", s.hold_force_full_N, error) &&
       take(j, "goal_from_settled_pose", s.goal_from_settled_pose, error) &&
       take(j, "joint_limit_gain", s.joint_limit_gain, error) &&
       take(j, "joint_limit_zone_rad", s.joint_limit_zone_rad, error) &&
@@ -100,6 +102,15 @@ bool scenario_from_json(const nlohmann::json& j, Scenario& scenario, std::string
   }
   if (s.sloppy_scope != "near-goal" && s.sloppy_scope != "precision" && s.sloppy_scope != "all") {
     error = "sloppy_scope must be \"near-goal\", \"precision\" or \"all\"";
+    return false;
+  }
+  if (s.lead_bound_gate != "person-force" && s.lead_bound_gate != "always") {
+    error = "lead_bound_gate must be \"person-force\" or \"always\"";
+    return false;
+  }
+  if (!std::isfinite(s.hold_force_start_N) || !std::isfinite(s.hold_force_full_N) || s.hold_force_start_N < 0 ||
+      !(s.hold_force_full_N > s.hold_force_start_N)) {
+    error = "hold_force_start_N must be >= 0 and below hold_force_full_N";
     return false;
   }
   if (s.speed_switch != "absolute" && s.speed_switch != "relative") {
@@ -208,6 +219,9 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                         {"lambda", s.lambda},
                         {"free_lead_m", s.free_lead_m},
                         {"stop_lead_m", s.stop_lead_m},
+                        {"lead_bound_gate", s.lead_bound_gate},
+                        {"hold_force_start_N", s.hold_force_start_N},
+                        {"hold_force_full_N", s.hold_force_full_N},
                         {"goal_from_settled_pose", s.goal_from_settled_pose},
                         {"joint_limit_gain", s.joint_limit_gain},
                         {"joint_limit_zone_rad", s.joint_limit_zone_rad},
@@ -550,6 +564,9 @@ ControllerParams controller_params(const Scenario& sc) {
   p.control.friction_compensation = sc.friction_compensation;
   p.lead_bound.free_lead_m = sc.free_lead_m;
   p.lead_bound.stop_lead_m = sc.stop_lead_m;
+  p.lead_bound.gate = sc.lead_bound_gate == "always" ? LeadBoundGate::kAlways : LeadBoundGate::kPersonForce;
+  p.lead_bound.hold_force_start_N = sc.hold_force_start_N;
+  p.lead_bound.hold_force_full_N = sc.hold_force_full_N;
   p.goal_from_settled_pose = sc.goal_from_settled_pose;
   p.control.friction_smoothing_velocity_radps = sc.friction_smoothing_velocity_radps;
   // the initial across-path stiffness k_a,o / (s_0 + eps) = K_ap_initial (34); along the path k_a,z = K_ap_initial

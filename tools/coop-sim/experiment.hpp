@@ -80,6 +80,11 @@ struct Scenario {
   /// "A command that waits for the person"): free lead and stopping lead [m]; free_lead_m 0: off (the paper).
   double free_lead_m = 0.0;
   double stop_lead_m = 0.03;
+  /// When the lead bound acts: "person-force" (as far as the measured person's force holds the plate back; the
+  /// default) or "always" (on the lead alone).
+  std::string lead_bound_gate = "person-force";
+  double hold_force_start_N = 2.0;  ///< "person-force": the gate opens from this force against the motion [N]
+  double hold_force_full_N = 5.0;   ///< and is fully open from this one [N]
   /// A reading of Algorithm 1: the update's goal sample is where the plate settled after the person's placement
   /// (ControllerParams::goal_from_settled_pose; docs/adaptation.md); false: the sample at x_min, literally.
   bool goal_from_settled_pose = true;

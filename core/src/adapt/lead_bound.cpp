@@ -7,16 +7,19 @@
 namespace coop {
 
 Status validate(const LeadBoundParams& p) noexcept {
-  const bool finite = std::isfinite(p.free_lead_m) && std::isfinite(p.stop_lead_m) && std::isfinite(p.min_rate_factor);
+  const bool finite = std::isfinite(p.free_lead_m) && std::isfinite(p.stop_lead_m) && std::isfinite(p.min_rate_factor) &&
+                      std::isfinite(p.hold_force_start_N) && std::isfinite(p.hold_force_full_N);
+  const bool gate = (p.gate == LeadBoundGate::kPersonForce || p.gate == LeadBoundGate::kAlways) &&
+                    p.hold_force_start_N >= Scalar(0) && p.hold_force_full_N > p.hold_force_start_N;
   const bool off = p.free_lead_m == Scalar(0);
   const bool bounds = off || (p.free_lead_m > Scalar(0) && p.stop_lead_m > p.free_lead_m);
-  const bool good = finite && bounds && p.min_rate_factor > Scalar(0) && p.min_rate_factor <= Scalar(1) &&
+  const bool good = finite && bounds && gate && p.min_rate_factor > Scalar(0) && p.min_rate_factor <= Scalar(1) &&
                     p.max_search_points >= 1;
   return good ? Status::kOk : Status::kInvalidArgument;
 }
 
 Scalar update_lead_bound(LeadBoundState& s, const LeadBoundParams& p, const PhaseSampler& sampler, const Vec3& p_al,
-                         const Vec3& p_am, Status& status) noexcept {
+                         const Vec3& p_am, Scalar hold_force_N, Status& status) noexcept {
   status = Status::kOk;
   if (!p_al.allFinite() || !p_am.allFinite()) {
     status = Status::kNonFinite;
@@ -48,7 +51,19 @@ Scalar update_lead_bound(LeadBoundState& s, const LeadBoundParams& p, const Phas
     g = s.lead_m >= p.stop_lead_m ? Scalar(0)
                                   : Scalar(1) - min_jerk((s.lead_m - p.free_lead_m) / (p.stop_lead_m - p.free_lead_m));
   }
-  s.rate_factor = g < p.min_rate_factor ? p.min_rate_factor : g;
+  if (g < p.min_rate_factor) g = p.min_rate_factor;
+  // the gate: kAlways acts on the lead alone; kPersonForce as far as the person holds the plate back
+  Scalar h = Scalar(1);
+  if (p.gate == LeadBoundGate::kPersonForce) {
+    if (!std::isfinite(hold_force_N)) {
+      h = Scalar(0);
+    } else {
+      const Scalar u = (hold_force_N - p.hold_force_start_N) / (p.hold_force_full_N - p.hold_force_start_N);
+      h = u <= Scalar(0) ? Scalar(0) : (u >= Scalar(1) ? Scalar(1) : min_jerk(u));
+    }
+  }
+  s.gate = h;
+  s.rate_factor = Scalar(1) - h * (Scalar(1) - g);
   return s.rate_factor;
 }
 

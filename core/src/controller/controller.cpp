@@ -215,6 +215,30 @@ Status Controller::reset_to_skill(const Skill& skill) noexcept {
 
 namespace {
 
+/// The force on the object from outside the robot besides its weight, from the arms' external joint torques:
+/// each arm's TCP wrench w_i = (J_i J_i^T + mu^2 I)^-1 J_i tau_ext,i (least squares of J_i^T w_i = tau_ext,i; mu
+/// keeps it bounded near a singularity), and F = f_1 + f_2 - m g when the torques include the object's load
+/// (the plate's own inertia m a is left in: 0.5 N for 1 kg at 0.5 m/s^2). false when a solve fails.
+bool person_force_from_external_torques(const ControllerModel& m, const std::array<ArmKinDyn, config::kArms>& arms,
+                                        const Vec14& tau_external, Vec3& f_b) noexcept {
+  constexpr Scalar kMu2 = Scalar(1e-6);  // (1 mm)^2: small against J J^T's O(0.1-1 m^2) in the workspace
+  Vec3 f = Vec3::Zero();
+  for (std::size_t a = 0; a < config::kArms; ++a) {
+    const Mat67& J = arms[a].J;
+    Mat6 JJt = J * J.transpose();
+    JJt.diagonal().array() += kMu2;
+    const Eigen::LLT<Mat6> llt(JJt);
+    if (llt.info() != Eigen::Success) return false;
+    const Vec7 tau = tau_external.segment<config::kJointsPerArm>(Eigen::Index(a * config::kJointsPerArm));
+    const Vec6 w = llt.solve(J * tau);
+    f += w.head<3>();
+  }
+  if (m.params.external_torques_include_object) f -= m.model.object.mass * m.model.arm[0].gravity_b;
+  if (!f.allFinite()) return false;
+  f_b = f;
+  return true;
+}
+
 /// The model of both arms and the measured task coordinates (11)-(17); the last good measurement stays in
 /// `d.measured` when this fails.
 Status measure(const ControllerModel& m, ControllerData& d, const ControllerInput& in) noexcept {
@@ -228,6 +252,13 @@ Status measure(const ControllerModel& m, ControllerData& d, const ControllerInpu
   d.measured.arms = arms;
   d.measured.task = task;
   d.measured.valid = true;
+  // the person's force: only where the lead bound's gate reads it (two 6 x 6 solves)
+  const LeadBoundParams& lb = m.params.lead_bound;
+  d.measured.has_person_force = false;
+  if (in.has_tau_external && in.tau_external.allFinite() && lb.free_lead_m > Scalar(0) &&
+      lb.gate == LeadBoundGate::kPersonForce) {
+    d.measured.has_person_force = person_force_from_external_torques(m, arms, in.tau_external, d.measured.f_person_b);
+  }
   return Status::kOk;
 }
 
@@ -335,6 +366,9 @@ void Controller::fill_output(const ControlOutput& co, const ControllerInput& in,
   out.v_a = k.v_a;
   out.command_lead_m = data_.cooperation.lead.lead_m;
   out.phase_rate_factor = data_.state == ControllerState::kCooperating ? data_.cooperation.lead.rate_factor : Scalar(1);
+  out.person_force_measured = data_.measured.has_person_force;
+  out.person_hold_force_N =
+      data_.measured.has_person_force ? -data_.cooperation.t_prev.dot(data_.measured.f_person_b) : Scalar(0);
   out.R_bp = k.frame.R_bp;
   out.K_ap = data_.applied.K_ap;
   out.D_ap = co.D_ap;

@@ -1,6 +1,8 @@
 // Cooperating: the skill runs with the person; speed (38) and stiffness (33)-(37) adapt every tick, and the
 // tick's pose is sampled at its phase (Algorithm 1, lines 5-11). Below x_min the repetition is complete and
 // the updates of lines 12-13 begin (Adapting, adaptation.cpp).
+#include <limits>
+
 #include "coop/math/quaternion.hpp"
 #include "steps.hpp"
 
@@ -55,7 +57,11 @@ bool step_cooperation(const ControllerModel& m, ControllerData& d) noexcept {
   }
   // the command waits for a person who holds back (beyond the paper; off: g = 1)
   Status lead_status = Status::kOk;
-  const Scalar g = update_lead_bound(c.lead, p.lead_bound, c.sampler, c.p_al_prev, d.measured.task.p_a, lead_status);
+  // the person's force against the command's direction of motion (NaN: not measured; the gate then stays shut)
+  const Scalar hold_force_N = d.measured.has_person_force ? -c.t_prev.dot(d.measured.f_person_b)
+                                                          : std::numeric_limits<Scalar>::quiet_NaN();
+  const Scalar g = update_lead_bound(c.lead, p.lead_bound, c.sampler, c.p_al_prev, d.measured.task.p_a, hold_force_N,
+                                     lead_status);
   if (!step_motion(m, d, nu / g)) return false;
   // line 11: sample at phase x
   const DmpOutput& a = d.running.absolute_out;

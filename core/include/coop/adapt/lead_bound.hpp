@@ -12,9 +12,16 @@
 //           = 0                          for lead >= stop_lead_m
 // floored at min_rate_factor, i.e. the tick integrates the SS-DMPs with nu / max(g, min_rate_factor). The
 // value (38) stores for learning stays its own nu: the bound makes the command wait, it does not teach the skill.
+//
+// A plate that lags because nobody pushes it (the person let go: the robot alone pulls it against the joints'
+// friction with k_a,z) looks the same as one a person holds back. The person's force tells them apart, where the
+// robot measures it (FRI's estimated external joint torques): with the gate kPersonForce the bound acts only as
+// far as the person pulls against the command's direction, h = smooth((F_hold - start) / (full - start)) in
+// [0, 1], and the rate factor is 1 - h (1 - g); without a measured force it does not act (h = 0).
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 #include "coop/adapt/phase_samples.hpp"
 #include "coop/math/types.hpp"
@@ -26,30 +33,44 @@ namespace coop {
 /// from a plate that lags because nobody pushes it (the person let go; the robot alone pulls it against the
 /// joints' friction with k_a,z), and with the bound on such a repetition waits and does not end
 /// (docs/adaptation.md "A command that waits for the person"). 1.5 / 3 cm are the values measured there.
+/// When the bound acts (file comment).
+enum class LeadBoundGate : std::uint8_t {
+  kPersonForce,  ///< only as far as the measured person's force holds the plate back (default)
+  kAlways,       ///< on the lead alone: also when the plate lags because nobody pushes it
+};
+
 struct LeadBoundParams {
   Scalar free_lead_m = 0;              ///< the lead up to which g = 1 [m]; 0: off
   Scalar stop_lead_m = Scalar(0.03);   ///< g = 0 from this lead on [m] (> free_lead_m)
   Scalar min_rate_factor = Scalar(0.01);  ///< floor of g (in (0, 1]): the command never stops exactly
   /// Grid points the projection may move forward per tick: bounded work (the command crosses at most ~5 a tick).
   std::size_t max_search_points = 32;
+  LeadBoundGate gate = LeadBoundGate::kPersonForce;
+  /// kPersonForce: the person's force against the command's direction [N] at which the bound starts to act, and
+  /// from which it acts fully (a guiding person pushes along the path; 2 N is above the force estimate's noise).
+  Scalar hold_force_start_N = Scalar(2);
+  Scalar hold_force_full_N = Scalar(5);
 };
 
 /// kInvalidArgument unless free_lead_m is 0 (off) or 0 < free_lead_m < stop_lead_m, all finite,
-/// min_rate_factor in (0, 1] and max_search_points >= 1.
+/// min_rate_factor in (0, 1], max_search_points >= 1 and 0 <= hold_force_start_N < hold_force_full_N.
 [[nodiscard]] Status validate(const LeadBoundParams& params) noexcept;
 
 struct LeadBoundState {
   std::size_t k = 0;        ///< the grid point nearest the plate (the search starts here)
   Scalar lead_m = 0;        ///< the last tick's lead [m]
-  Scalar rate_factor = 1;   ///< the last tick's g, floored
+  Scalar rate_factor = 1;   ///< the last tick's rate factor: g floored, gated
+  Scalar gate = 1;          ///< the last tick's h (kAlways: 1; kPersonForce without a force: 0)
 };
 
 inline void reset(LeadBoundState& state) noexcept { state = LeadBoundState{}; }
 
-/// One tick: the plate's measured position p_am and the command p_al (both tau_b); returns g (floored; 1 when
-/// off or when no grid point is filled yet). The lead is measured also when off (state.lead_m, for the log). Non-finite input keeps the state and returns 1 with kNonFinite.
+/// One tick: the plate's measured position p_am and the command p_al (both tau_b), and the person's force against
+/// the command's direction hold_force_N [N] (NaN: not measured); returns the rate factor (g floored, gated; 1
+/// when off or when no grid point is filled yet). The lead is measured also when off (state.lead_m, for the
+/// log). Non-finite positions keep the state and return 1 with kNonFinite.
 [[nodiscard]] Scalar update_lead_bound(LeadBoundState& state, const LeadBoundParams& params,
                                        const PhaseSampler& sampler, const Vec3& p_al, const Vec3& p_am,
-                                       Status& status) noexcept;
+                                       Scalar hold_force_N, Status& status) noexcept;
 
 }  // namespace coop

@@ -41,6 +41,10 @@ struct ControllerInput {
   Vec14 q = Vec14::Zero();   ///< joint positions [rad], arm 1 then arm 2
   Vec14 qd = Vec14::Zero();  ///< joint velocities [rad/s]
   std::array<ArmLink, config::kArms> arm{ArmLink::kCommanding, ArmLink::kCommanding};
+  /// The external joint torques acting on the arms [Nm] (FRI: KUKA's estimate from its joint torque sensors),
+  /// when both arms' ports report them: the person's force for the lead bound's gate (lead_bound.hpp).
+  Vec14 tau_external = Vec14::Zero();
+  bool has_tau_external = false;
 };
 
 /// What one tick did: the torque and everything worth logging.
@@ -53,6 +57,10 @@ struct ControllerOutput {
   Scalar v_a = 0.0;                          ///< commanded absolute speed |p_a,l'| [m/s]
   Scalar command_lead_m = 0.0;               ///< the command's lead over the plate along the path (lead_bound.hpp)
   Scalar phase_rate_factor = 1.0;            ///< g of the lead bound this tick (1: the command does not wait)
+  /// The person's force on the plate against the command's direction [N], from tau_external (lead_bound.hpp);
+  /// 0 when not measured (person_force_measured false).
+  Scalar person_hold_force_N = 0.0;
+  bool person_force_measured = false;
   Mat3 R_bp = Mat3::Identity();              ///< path frame [n b t] in tau_b
   Mat3 K_ap = Mat3::Identity();              ///< absolute positional stiffness in tau_b
   Mat3 D_ap = Mat3::Identity();              ///< absolute positional damping the law applied, in tau_b

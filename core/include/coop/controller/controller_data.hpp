@@ -58,6 +58,10 @@ struct MeasuredState {
   bool valid = false;      ///< a measurement has been taken since init
   bool arms_commanding = false;  ///< both arms applied the torque in the last tick (stale counts as applied)
   bool arm_stopped = false;      ///< an arm reported stopped in the last tick
+  /// The external force on the object besides its weight [N, tau_b], from the arms' external joint torques
+  /// (person_force_from_external_torques): valid when the input had them and both TCP Jacobians were usable.
+  Vec3 f_person_b = Vec3::Zero();
+  bool has_person_force = false;
 };
 
 /// The active skill's DMPs as they run in a repetition (a copy: the skill stays untouched).

@@ -23,6 +23,10 @@ struct ControllerParams {
   /// Beyond the paper (off by default: free_lead_m = 0, the paper's (38) alone): the command waits for a person
   /// who holds back (coop/adapt/lead_bound.hpp, docs/adaptation.md "A command that waits for the person").
   LeadBoundParams lead_bound;
+  /// The external joint torques of ControllerInput include the carried object's load (the simulators' plants;
+  /// a KRC whose tool data leave the object out). false: the port reports them without it (a KRC with the
+  /// object in its load data), and its weight is not subtracted from the person's force.
+  bool external_torques_include_object = true;
   DmpGains dmp;                    ///< alpha_z, beta_z, alpha_x
   Scalar zeta = 0.4;               ///< learning factor of (30)-(32), paper: 0.4
   /// Beyond the paper (docs/adaptation.md "A covariance that forgets a task change"): the forgetting factor of
