@@ -550,6 +550,10 @@ ControllerParams params_for(std::uint8_t variant) {
   if (variant & kVariantNoSpeedAdaptation) p.adapt_speed = false;
   if (variant & kVariantOrientationVariance) p.track_orientation_variance = true;
   if (variant & kVariantNoJointLimits) p.joint_limits.gain = 0;
+  if (variant & kVariantLeadBound) {
+    p.lead_bound.free_lead_m = 0.015;
+    p.lead_bound.stop_lead_m = 0.03;
+  }
   return p;
 }
 
@@ -664,7 +668,7 @@ void run(Reader& r, int max_periods) {
       case kOpTick: {
         const std::uint8_t links = r.u8(), kind = std::uint8_t(r.u8() % kPerturbCount);
         const std::uint16_t mask = r.u16();
-        const std::uint8_t target = std::uint8_t(r.u8() % 3), magnitude = r.u8();
+        const std::uint8_t target = std::uint8_t(r.u8() % 4), magnitude = r.u8();
         ControllerInput in = plant_input();
         in.arm = {ArmLink(links & 3u), ArmLink((links >> 2) & 3u)};
         for (int a = 0; a < 2; ++a) {  // a stale arm reports the last values it had
@@ -673,8 +677,22 @@ void run(Reader& r, int max_periods) {
           in.qd.segment<7>(7 * a) = last_input.qd.segment<7>(7 * a);
         }
         bool injected = false;
+        in.has_tau_external = true;  // zero torques: nobody pushes (read only by the lead bound's gate)
         for (int j = 0; j < int(config::kJoints); ++j) {
           if (!(mask & (1u << j))) continue;
+          if (target == 3) {  // optional input: any value, never a fault
+            const double sign = (magnitude & 0x80u) ? -1.0 : 1.0;
+            double& v = in.tau_external[j];
+            switch (Perturbation(kind)) {
+              case kPerturbNaN: v = std::numeric_limits<double>::quiet_NaN(); break;
+              case kPerturbPlusInf: v = std::numeric_limits<double>::infinity(); break;
+              case kPerturbMinusInf: v = -std::numeric_limits<double>::infinity(); break;
+              case kPerturbHuge: v = sign * 1e30; break;
+              case kPerturbOverflow: v = sign * 1e300; break;
+              default: v = (double(magnitude) - 128.0) * 0.5; break;  // up to 64 Nm
+            }
+            continue;
+          }
           for (int w = 0; w < 2; ++w) {
             if ((w == 0 && target == 1) || (w == 1 && target == 0)) continue;
             double& v = w == 0 ? in.q[j] : in.qd[j];

@@ -26,6 +26,9 @@ enum : std::uint8_t {
   kVariantNoSpeedAdaptation = 1u << 1, ///< adapt_speed = false
   kVariantOrientationVariance = 1u << 2,  ///< track_orientation_variance = true
   kVariantNoJointLimits = 1u << 3,     ///< joint_limits.gain = 0
+  /// the lead bound on (1.5 / 3 cm) with its person-force gate, and the arms report external joint torques
+  /// (zero unless a tick perturbs them: kOpTick target 3)
+  kVariantLeadBound = 1u << 4,
 };
 
 /// Byte 0 of an input: a start, and a parameter variant for kStartFresh.
@@ -35,7 +38,8 @@ constexpr std::uint8_t first_byte(Start start, std::uint8_t variant = 0) {
 
 enum Op : std::uint8_t {
   /// One tick with a perturbed measurement. Args: links (bits 0-1 arm 1, 2-3 arm 2: ArmLink), kind
-  /// (Perturbation), joint mask (2 bytes, bits 0-13), target (0: q, 1: qd, 2: both), magnitude byte.
+  /// (Perturbation), joint mask (2 bytes, bits 0-13), target (0: q, 1: qd, 2: both, 3: the external joint torques,
+  /// which are optional: a non-finite one is not a fault), magnitude byte.
   /// The plant then steps with the tick's torque.
   kOpTick = 0,
   /// N control periods on the plant with both arms commanding. Args: count byte (N = 1 + byte % 16, times 8

@@ -133,6 +133,15 @@ int main(int argc, char** argv) {
   force.run(1).op(kOpResetValid).op(kOpStartRepetition).run(60);
   written = written && write(dir, "force_mode_repetition", force);
 
+  // A repetition with the lead bound and its person-force gate (force mode): external joint torques that
+  // pull back hard, huge, non-finite, then none.
+  Seed lead(first_byte(kStartFresh, kVariantForceMode | kVariantLeadBound));
+  lead.run(1).op(kOpResetValid).op(kOpStartRepetition).run(8);
+  for (int i = 0; i < 6; ++i) lead.tick(kCommanding, kCommanding, kPerturbJump, 0x3FFF, 3, 255);
+  lead.tick(kCommanding, kCommanding, kPerturbHuge, 0x0081, 3, 0x80).tick(kCommanding, kCommanding, kPerturbNaN, 0x2000, 3);
+  lead.tick(kCommanding, kCommanding, kPerturbPlusInf, 0x0001, 3).run(50);
+  written = written && write(dir, "lead_bound_repetition", lead);
+
   // The end of a repetition: Adapting, the update learned on the simulation's schedule (Ready,
   // repetitions 2); the same learned in big units, then a return.
   Seed end(cooperating);

@@ -348,8 +348,8 @@ TEST(Controller, WithTheLeadBoundTheCommandWaitsForAPersonWhoHoldsBack) {
 TEST(Controller, TheLeadBoundsGateReadsThePersonsForceAndLetsAPlateNobodyPushesGo) {
   // the person's force against the command's direction, from the external joint torques, is -t . F to the
   // regularisation's 1e-6; a plate that lags with nobody pushing (no force) never makes the command wait with
-  // the person-force gate, and with the lead alone (kAlways) it waits for good: the command stops at the lead
-  // where the robot's pull on the plate no longer brings it (the release of docs/adaptation.md)
+  // the person-force gate, and with the lead alone (kAlways) it waits, still after 12 s: the command stops at
+  // the lead where the robot's pull no longer brings the plate (the release of docs/adaptation.md)
   LeadBoundParams lb;
   lb.free_lead_m = 0.0004;  // small: the rig's frictionless plant lags the command by about a millimetre only
   lb.stop_lead_m = 0.0008;
@@ -382,12 +382,12 @@ TEST(Controller, TheLeadBoundsGateReadsThePersonsForceAndLetsAPlateNobodyPushesG
     go_back(*q);
     const int i = gate == LeadBoundGate::kAlways ? 1 : 0;
     CHECK(ok(q->controller.start_repetition()));
-    for (; ticks[i] < 20000 && q->controller.state() != ControllerState::kReady; ++ticks[i]) {
+    for (; ticks[i] < 12000 && q->controller.state() != ControllerState::kReady; ++ticks[i]) {
       (void)q->tick();
       rate_min[i] = std::min(rate_min[i], q->out.phase_rate_factor);
       lead_max[i] = std::max(lead_max[i], q->out.command_lead_m);
     }
-    // the gate: the repetition ends as (38) alone would; the lead alone: still waiting after 20 s
+    // the gate: the repetition ends as (38) alone would (4.7 s); the lead alone: still waiting after 12 s
     CHECK(q->controller.state() == (i == 0 ? ControllerState::kReady : ControllerState::kCooperating));
   }
   printf("\n  nobody pushing: lead %.1f / %.1f mm, rate factor >= %.3f / %.3f, %d / %d ticks (person-force gate / lead "

@@ -42,7 +42,8 @@ struct ControllerInput {
   Vec14 qd = Vec14::Zero();  ///< joint velocities [rad/s]
   std::array<ArmLink, config::kArms> arm{ArmLink::kCommanding, ArmLink::kCommanding};
   /// The external joint torques acting on the arms [Nm] (FRI: KUKA's estimate from its joint torque sensors),
-  /// when both arms' ports report them: the person's force for the lead bound's gate (lead_bound.hpp).
+  /// when both arms' ports report them: the person's force for the lead bound's gate (lead_bound.hpp). Optional:
+  /// a non-finite value counts as not reported (the gate stays shut), never as a fault.
   Vec14 tau_external = Vec14::Zero();
   bool has_tau_external = false;
 };
