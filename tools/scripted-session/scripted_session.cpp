@@ -361,6 +361,19 @@ bool Operator::wait_person(bool (Person::*flag)() const noexcept, double timeout
 }
 
 /// Wait until both arms take coop-run's torque, then the start-up's idle (coop-sim: 200 ticks).
+bool Operator::let_go() {
+  person_.request(PersonTask::kIdle);
+  const auto t0 = Clock::now();
+  while (person_.requests_taken() != person_.requests_made()) {
+    if (seconds_since(t0) >= 5.0) {
+      error_ = "the plant's loop did not take the person's letting go within 5 s";
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(kPersonPollMs));
+  }
+  return true;
+}
+
 bool Operator::wait_commanding(double timeout_s) {
   const auto t0 = Clock::now();
   std::string answer;
@@ -388,7 +401,7 @@ bool Operator::demonstrate() {
   if (!wait_state("demonstrating", 2.0, true)) return false;
   if (!wait_state("ready", 30.0, false)) return false;
   person_.robot_stopped();
-  person_.request(PersonTask::kIdle);
+  if (!let_go()) return false;
   say("demonstration encoded");
   return true;
 }
@@ -429,7 +442,7 @@ bool Operator::repetition() {
   person_.robot_stopped();
   // the person keeps guiding for the dwell, then lets go (coop-sim: dwell_s after the controller is ready)
   std::this_thread::sleep_for(std::chrono::duration<double>(scenario_.dwell_s));
-  person_.request(PersonTask::kIdle);
+  if (!let_go()) return false;
   say("repetition " + std::to_string(index) + " done");
   return true;
 }

@@ -71,6 +71,8 @@ class Person {
   [[nodiscard]] bool carried_back() const noexcept { return carried_back_.load(std::memory_order_acquire); }
   /// Requests taken by step() so far (request() increments the target).
   [[nodiscard]] std::uint32_t requests_taken() const noexcept { return taken_.load(std::memory_order_acquire); }
+  /// Requests made so far: every one is taken once requests_taken() equals it.
+  [[nodiscard]] std::uint32_t requests_made() const noexcept { return requested_.load(std::memory_order_acquire); }
   [[nodiscard]] std::size_t phases() const noexcept { return published_.load(std::memory_order_acquire); }
   [[nodiscard]] const PersonPhaseResult& phase(std::size_t i) const noexcept { return results_[i]; }
   /// A step that failed (the co-worker refused a configuration or a state), as text; empty when none.
@@ -167,6 +169,9 @@ class Operator {
   bool demonstrate();
   bool repetition();
   bool wait_person(bool (Person::*flag)() const noexcept, double timeout_s, const char* what);
+  /// The person lets go (kIdle) and the plant's loop has taken it, so the phase is in the report before coop-run
+  /// stops stepping the plant.
+  bool let_go();
   void say(const std::string& line);
 
   Person& person_;
