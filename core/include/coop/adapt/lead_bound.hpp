@@ -29,16 +29,16 @@
 
 namespace coop {
 
-/// Off by default (free_lead_m = 0, the paper's (38) alone): the controller cannot tell a person who holds back
-/// from a plate that lags because nobody pushes it (the person let go; the robot alone pulls it against the
-/// joints' friction with k_a,z), and with the bound on such a repetition waits and does not end
-/// (docs/adaptation.md "A command that waits for the person"). 1.5 / 3 cm are the values measured there.
 /// When the bound acts (file comment).
 enum class LeadBoundGate : std::uint8_t {
   kPersonForce,  ///< only as far as the measured person's force holds the plate back (default)
-  kAlways,       ///< on the lead alone: also when the plate lags because nobody pushes it
+  kAlways,       ///< on the lead alone: also when the plate lags because nobody pushes it (then it never ends)
 };
 
+/// Off by default (free_lead_m = 0, the paper's (38) alone): on the lead alone a repetition whose plate nobody
+/// pushes waits and does not end; with the person-force gate it ends, but the simulated person holds back with
+/// only 2-5 N, at the gate's edge (docs/adaptation.md "A command that waits for the person"). 1.5 / 3 cm are
+/// the values measured there.
 struct LeadBoundParams {
   Scalar free_lead_m = 0;              ///< the lead up to which g = 1 [m]; 0: off
   Scalar stop_lead_m = Scalar(0.03);   ///< g = 0 from this lead on [m] (> free_lead_m)
