@@ -360,7 +360,6 @@ bool Operator::wait_person(bool (Person::*flag)() const noexcept, double timeout
   return false;
 }
 
-/// Wait until both arms take coop-run's torque, then the start-up's idle (coop-sim: 200 ticks).
 bool Operator::let_go() {
   person_.request(PersonTask::kIdle);
   const auto t0 = Clock::now();
@@ -374,6 +373,7 @@ bool Operator::let_go() {
   return true;
 }
 
+/// Wait until both arms take coop-run's torque, then the start-up's idle (coop-sim: 200 ticks).
 bool Operator::wait_commanding(double timeout_s) {
   const auto t0 = Clock::now();
   std::string answer;
