@@ -26,7 +26,7 @@ namespace {
 thread_local bool t_counting = false;
 std::atomic<long> g_counted_allocations{0};
 void mark_this_thread() { t_counting = true; }
-void count() {
+[[maybe_unused]] void count() {  // unused in the sanitizer builds (no interposed malloc)
   if (t_counting) g_counted_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
