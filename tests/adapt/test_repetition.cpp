@@ -67,6 +67,21 @@ GridTrajectory& initial_grid() {
   return g;
 }
 
+// The initial covariances s0 I (position) and 1e-2 I (orientation), and a repetition measured at a constant
+// offset from the command, with the rate term dp_rate of (31)'s spread.
+void constant_covariances(CovarianceModel& cov_p, CovarianceModel& cov_o, double s0) {
+  cov_p.set_constant(s0);
+  cov_o.set_constant(1e-2);
+}
+void run_at_offset(Fixture& f, const GridTrajectory& commanded, const Vec3& offset,
+                   const Vec3& dp_rate = Vec3::Zero()) {
+  run_repetition(f, commanded, [&](double, PhaseTick& t) {
+    t.p_m = t.p_l + offset;
+    t.q_m = t.q_l;
+    t.dp_rate = dp_rate;
+  });
+}
+
 void apply_update(Fixture& f, CovarianceModel& cov_p, CovarianceModel& cov_o, double zeta, GridTrajectory& grid,
                   bool track_o = false, double zeta_sigma = -1, bool about_updated_mean = false) {
   if (zeta_sigma < 0) {
@@ -234,12 +249,8 @@ TEST(Repetition, CovarianceWithItsOwnForgettingFactorAboutTheUpdatedMean) {
     Fixture& f = fx();
     GridTrajectory grid = initial_grid();
     CovarianceModel cov_p, cov_o;
-    cov_p.set_constant(s0);
-    cov_o.set_constant(1e-2);
-    run_repetition(f, grid, [&](double, PhaseTick& t) {
-      t.p_m = t.p_l + shift;
-      t.q_m = t.q_l;
-    });
+    constant_covariances(cov_p, cov_o, s0);
+    run_at_offset(f, grid, shift);
     apply_update(f, cov_p, cov_o, zeta, grid, false, zeta_sigma, about_mean);
     const double w = about_mean ? (1 - zeta) * (1 - zeta) : 1.0;
     double worst = 0, worst_mean = 0;
@@ -255,8 +266,7 @@ TEST(Repetition, CovarianceWithItsOwnForgettingFactorAboutTheUpdatedMean) {
   // zeta_sigma out of [0, 1] is refused
   Fixture& f = fx();
   CovarianceModel cov_p, cov_o;
-  cov_p.set_constant(s0);
-  cov_o.set_constant(1e-2);
+  constant_covariances(cov_p, cov_o, s0);
   CHECK(f.update.begin(f.sampler, cov_p, cov_o, zeta, false, 1.5, false) == Status::kInvalidArgument);
   CHECK(f.update.begin(f.sampler, cov_p, cov_o, zeta, false, NAN, true) == Status::kInvalidArgument);
 }
@@ -269,13 +279,8 @@ TEST(Repetition, TheImpedanceForcesRateTermEntersTheCovarianceAndNotTheMean) {
   Fixture& f = fx();
   GridTrajectory grid = initial_grid();
   CovarianceModel cov_p, cov_o;
-  cov_p.set_constant(s0);
-  cov_o.set_constant(1e-2);
-  run_repetition(f, grid, [&](double, PhaseTick& t) {
-    t.p_m = t.p_l + offset;
-    t.q_m = t.q_l;
-    t.dp_rate = rate_term;
-  });
+  constant_covariances(cov_p, cov_o, s0);
+  run_at_offset(f, grid, offset, rate_term);
   for (std::size_t k = 0; k < kB; ++k) COOP_CHECK_NEAR_MAT(rate_term, f.sampler.mean(k).dp_rate, 1e-12);
   apply_update(f, cov_p, cov_o, zeta, grid);
   const Vec3 spread = offset + rate_term;
