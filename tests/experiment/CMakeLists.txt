@@ -49,6 +49,8 @@ endif()
 # coop-sim --seeds: the seed list, the metrics and the statistics; and two short runs in two processes.
 if(TARGET coop_experiment)
   coop_add_test(coop_test_sweep SOURCES test_sweep.cpp LIBS coop_experiment)
+  # the deviation from the skill's path (tools/coop-sim/path_distance.hpp) against closed forms
+  coop_add_test(coop_test_path_distance SOURCES test_path_distance.cpp LIBS coop_experiment)
 endif()
 if(TARGET coop-sim)
   add_test(NAME coop_sim_sweep

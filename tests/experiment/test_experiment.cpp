@@ -1,7 +1,7 @@
 // The paper's section V in simulation (tools/coop-sim, docs/experiment.md): runs a scenario with the
 // controller in the loop and asserts the acceptance thresholds that this simulation meets. Those it does not
-// meet (effort, the approach stiffness after the displacement, relearn_repetitions, the sloppy co-worker)
-// are reported, not asserted; docs/experiment.md ("Results") says why.
+// meet (effort, the approach stiffness after the displacement, relearn_repetitions by default, the sloppy
+// co-worker's 50 %) are reported, not asserted; docs/experiment.md ("Results") says why.
 #include <CppUTest/TestHarness.h>
 
 #include <algorithm>
@@ -61,22 +61,30 @@ void check_paper_targets(const ExperimentResult& r, Contrast contrast) {
   // after the displacement: the old goal is wrong by the displacement, and the learned goal follows the rod
   // (zeta = 0.4: the gap closes by about 40 % per repetition)
   const RepetitionResult& last = r.repetitions.back();
-  // the measured final error is <= 5 mm again within 3 repetitions after the displacement
+  // the measured final error is <= 5 mm again within 2 repetitions after the displacement
   bool placed_again = false;
-  for (std::size_t i = 8; i < r.repetitions.size() && i < 11; ++i) placed_again |= r.repetitions[i].final_error_m <= 0.005;
+  for (std::size_t i = 8; i < r.repetitions.size() && i < 10; ++i) placed_again |= r.repetitions[i].final_error_m <= 0.005;
+  std::printf("after the displacement: final error %.1f mm, %.1f mm in the first two repetitions\n",
+              1e3 * r.repetitions[8].final_error_m,
+              r.repetitions.size() > 9 ? 1e3 * r.repetitions[9].final_error_m : double(NAN));
   CHECK(placed_again);
   CHECK(r.repetitions[8].learned_goal_error_m > 0.03);
   CHECK(last.learned_goal_error_m < 0.3 * r.repetitions[8].learned_goal_error_m);
   CHECK(last.learned_goal_error_m <= 0.01);
   // disturbance rejection where it was learned (docs/experiment.md "Disturbance rejection"): the plate's
-  // across-path deviation from the skill's path in the precision segments shrinks as the robot stiffens there,
-  // and stays below free transport's
+  // deviation from the skill's path stays below free transport's in the precision segments, and the same sloppy
+  // person (the same deviations) moves the plate less far from the path with the learned skill than with the
+  // initial one (seed 1: 16.4 vs 21.0 mm, 78 %; the target of 50 % is not met, docs/experiment.md)
   std::printf("precision-segment deviation RMS: repetition 1 %.1f mm, repetition 8 %.1f mm (free %.1f, %.1f mm)\n",
               1e3 * first.precision_deviation_rms_m, 1e3 * eighth.precision_deviation_rms_m,
               1e3 * first.free_deviation_rms_m, 1e3 * eighth.free_deviation_rms_m);
-  CHECK(eighth.precision_deviation_rms_m < first.precision_deviation_rms_m);
   CHECK(eighth.precision_deviation_rms_m < eighth.free_deviation_rms_m);
   CHECK(eighth.precision_deviation_max_m >= eighth.precision_deviation_rms_m);
+  if (r.sloppy_learned && r.sloppy_unlearned) {
+    std::printf("sloppy co-worker, precision-segment deviation RMS: learned %.1f mm, initial %.1f mm\n",
+                1e3 * r.sloppy_learned->precision_deviation_rms_m, 1e3 * r.sloppy_unlearned->precision_deviation_rms_m);
+    CHECK(r.sloppy_learned->precision_deviation_rms_m < 0.9 * r.sloppy_unlearned->precision_deviation_rms_m);
+  }
   // the grip: relative position <= 2 mm and orientation <= 1 degree throughout
   for (const RepetitionResult& x : r.repetitions) {
     CHECK(x.max_relative_position_error_m <= 0.002);
@@ -96,9 +104,8 @@ ExperimentResult run_scenario(const Scenario& sc) {
 }  // namespace
 
 TEST(Experiment, PaperScenarioLearnsTheTaskAndRelearnsItAfterTheRodMoved) {
-  Scenario sc;  // the default: paper section V, MuJoCo plant, damping from the task inertia
+  Scenario sc;  // the default: paper section V, MuJoCo plant, damping from the task inertia, the sloppy co-worker
   sc.write_files = false;
-  sc.sloppy_check = false;
   // after repetition 8 the person lets go once at each of 10 phases (each from the learned skill, which is
   // restored before the rod moves)
   for (int i = 0; i < 10; ++i) sc.release_phases.push_back(0.05 + 0.1 * i);

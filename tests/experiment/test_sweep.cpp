@@ -39,7 +39,11 @@ json summary(double final8, double sloppy_learned) {
           {"initial_stiffness_Npm", 100.0},
           {"demonstration_duration_s", 16.0},
           {"relearn_repetitions", nullptr},
-          {"sloppy_precision_deviation_rms_m", {{"learned", sloppy_learned}, {"unlearned", 0.02}}}};
+          {"sloppy_precision_deviation_rms_m", {{"learned", sloppy_learned}, {"unlearned", 0.02}}},
+          {"sloppy_precision_tracking_across_rms_m", {{"learned", 0.012}, {"unlearned", 0.016}}},
+          {"yield_after_displacement",
+           {{"stiffness_ratio", 0.9}, {"delay_s", nullptr}, {"stiffness_ratio_at_start", 0.6}, {"delay_at_start_s", 0.3},
+            {"earlier_ratio_at_start", 0.4}}}};
 }
 
 }  // namespace
@@ -69,11 +73,26 @@ TEST(Sweep, TargetMetricsOfASummary) {
   DOUBLES_EQUAL(0.5, m.at("duration_over_demonstration").get<double>(), 1e-12);
   DOUBLES_EQUAL(0.8, m.at("effort_ratio").get<double>(), 1e-12);
   DOUBLES_EQUAL(0.5, m.at("sloppy_deviation_ratio").get<double>(), 1e-12);
+  DOUBLES_EQUAL(0.75, m.at("sloppy_tracking_across_ratio").get<double>(), 1e-12);
+  DOUBLES_EQUAL(0.9, m.at("yield_stiffness_ratio").get<double>(), 0);
+  CHECK(m.at("yield_delay_s").is_null());  // never <= 0.5
+  DOUBLES_EQUAL(0.6, m.at("yield_stiffness_ratio_at_start").get<double>(), 0);
+  DOUBLES_EQUAL(0.3, m.at("yield_delay_at_start_s").get<double>(), 0);
+  DOUBLES_EQUAL(0.4, m.at("yield_earlier_ratio_at_start").get<double>(), 0);
   DOUBLES_EQUAL(0.004, m.at("moved_best_final_error_2_m").get<double>(), 0);  // the better of the first two
   DOUBLES_EQUAL(0.5, m.at("moved_approach_stiffness_ratio").get<double>(), 1e-12);
   LONGS_EQUAL(2, m.at("goal_within_1cm_repetitions").get<int>());  // 9 mm in the second after the move
   CHECK(m.at("relearn_repetitions").is_null());
   DOUBLES_EQUAL(0.001, m.at("grip_max_m").get<double>(), 0);
+  // a summary from before the tracking error and the fixed-position yield were reported: no such metrics
+  json older = summary(0.002, 0.01);
+  older.erase("sloppy_precision_tracking_across_rms_m");
+  older["yield_after_displacement"] = {{"stiffness_ratio", 0.9}, {"delay_s", 1.2}};
+  const json m_older = target_metrics(older);
+  CHECK(m_older.at("sloppy_tracking_across_ratio").is_null());
+  CHECK(m_older.at("yield_stiffness_ratio_at_start").is_null());
+  CHECK(m_older.at("yield_earlier_ratio_at_start").is_null());
+  DOUBLES_EQUAL(1.2, m_older.at("yield_delay_s").get<double>(), 0);
 }
 
 TEST(Sweep, MinMedianMaxOverTheSeedsThatHaveTheMetric) {

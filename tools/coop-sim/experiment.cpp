@@ -259,6 +259,8 @@ nlohmann::json summary_json(const ExperimentResult& r) {
                     {"precision_deviation_max_m", x.precision_deviation_max_m},
                     {"free_deviation_rms_m", x.free_deviation_rms_m},
                     {"free_deviation_max_m", x.free_deviation_max_m},
+                    {"precision_tracking_across_rms_m", x.precision_tracking_across_rms_m},
+                    {"free_tracking_across_rms_m", x.free_tracking_across_rms_m},
                     {"human_effort_along_Ns", x.human_effort_along_Ns},
                     {"human_effort_across_Ns", x.human_effort_across_Ns}});
   }
@@ -295,6 +297,10 @@ nlohmann::json summary_json(const ExperimentResult& r) {
     const YieldResult& y = *r.yield_after_displacement;
     j["yield_after_displacement"] = {{"stiffness_ratio", y.stiffness_ratio},
                                      {"delay_s", y.delay_s ? nlohmann::json(*y.delay_s) : nlohmann::json(nullptr)},
+                                     {"stiffness_ratio_at_start", y.stiffness_ratio_at_start},
+                                     {"delay_at_start_s",
+                                      y.delay_at_start_s ? nlohmann::json(*y.delay_at_start_s) : nlohmann::json(nullptr)},
+                                     {"earlier_ratio_at_start", y.earlier_ratio_at_start},
                                      {"hold_back_t_s", y.hold_back_t_s},
                                      {"hold_back_s_m", y.hold_back_s_m}};
   } else {
@@ -308,6 +314,7 @@ nlohmann::json summary_json(const ExperimentResult& r) {
   j["sloppy_precision_deviation_rms_m"] = sloppy_pair(&RepetitionResult::precision_deviation_rms_m);
   j["sloppy_precision_deviation_max_m"] = sloppy_pair(&RepetitionResult::precision_deviation_max_m);
   j["sloppy_free_deviation_rms_m"] = sloppy_pair(&RepetitionResult::free_deviation_rms_m);
+  j["sloppy_precision_tracking_across_rms_m"] = sloppy_pair(&RepetitionResult::precision_tracking_across_rms_m);
   j["sloppy_final_error_m"] = {
       {"learned", r.sloppy_final_error_learned_m ? nlohmann::json(*r.sloppy_final_error_learned_m) : nlohmann::json(nullptr)},
       {"unlearned",
@@ -506,11 +513,22 @@ std::optional<YieldResult> yield_after(const RepetitionResult& before, const Rep
   y.hold_back_t_s = a[start].t_s;
   y.hold_back_s_m = a[start].s_plate_m;
   y.stiffness_ratio = INFINITY;
+  y.stiffness_ratio_at_start = INFINITY;
+  const double k_before_at_start = std::max(k_before_at(y.hold_back_s_m), 1e-9);
   for (std::size_t i = start; i < a.size(); ++i) {
+    const bool within = a[i].t_s - y.hold_back_t_s <= 0.2 + 1e-9;
     const double ratio = a[i].k_across_Npm / std::max(k_before_at(a[i].s_plate_m), 1e-9);
-    if (a[i].t_s - y.hold_back_t_s <= 0.2 + 1e-9) y.stiffness_ratio = std::min(y.stiffness_ratio, ratio);
+    if (within) y.stiffness_ratio = std::min(y.stiffness_ratio, ratio);
     if (!y.delay_s && ratio <= 0.5) y.delay_s = a[i].t_s - y.hold_back_t_s;
+    const double ratio_at_start = a[i].k_across_Npm / k_before_at_start;
+    if (within) y.stiffness_ratio_at_start = std::min(y.stiffness_ratio_at_start, ratio_at_start);
+    if (!y.delay_at_start_s && ratio_at_start <= 0.5) y.delay_at_start_s = a[i].t_s - y.hold_back_t_s;
   }
+  const auto passed =
+      std::find_if(b.begin(), b.end(), [&](const StiffnessSample& x) { return x.s_plate_m >= y.hold_back_s_m; });
+  y.earlier_ratio_at_start = passed == b.end() ? 1.0 : INFINITY;  // its plate never got there: nothing to compare
+  for (auto x = passed; x != b.end() && x->t_s - passed->t_s <= 0.2 + 1e-9; ++x)
+    y.earlier_ratio_at_start = std::min(y.earlier_ratio_at_start, x->k_across_Npm / k_before_at_start);
   return y;
 }
 
@@ -748,14 +766,19 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
       if (k == 1 && result.repetitions.size() >= 2) {
         const RepetitionResult& before = result.repetitions[result.repetitions.size() - 2];
         result.yield_after_displacement = yield_after(before, result.repetitions.back());
-        char b2[256];
+        char b2[400];
         if (result.yield_after_displacement) {
           const YieldResult& y = *result.yield_after_displacement;
+          // "after 0.260 s" or "never" (the delay until the ratio is <= 0.5)
+          auto when = [](const std::optional<double>& delay_s) {
+            return delay_s ? "after " + std::to_string(*delay_s).substr(0, 5) + " s" : std::string("never");
+          };
           std::snprintf(b2, sizeof b2,
                         "yield: the person holds back from %.2f s (plate at %.3f m); the across stiffness is %.0f %% of "
-                        "repetition %d's there within 0.2 s, <= 50 %% %s",
+                        "repetition %d's there within 0.2 s, <= 50 %% %s; of its stiffness where the hold-back "
+                        "started %.0f %% within 0.2 s, <= 50 %% %s",
                         y.hold_back_t_s, y.hold_back_s_m, 100.0 * y.stiffness_ratio, before.index,
-                        y.delay_s ? ("after " + std::to_string(*y.delay_s).substr(0, 5) + " s").c_str() : "never");
+                        when(y.delay_s).c_str(), 100.0 * y.stiffness_ratio_at_start, when(y.delay_at_start_s).c_str());
         } else {
           std::snprintf(b2, sizeof b2, "yield: the person did not hold back");
         }
@@ -780,15 +803,17 @@ bool run_experiment(const Scenario& sc, ExperimentResult& result, const std::fun
     result.sloppy_unlearned = initial;
     result.sloppy_final_error_learned_m = learned.final_error_m;
     result.sloppy_final_error_unlearned_m = initial.final_error_m;
-    char b[320];
+    char b[480];
     std::snprintf(b, sizeof b,
                   "sloppy co-worker (%s): final error %.1f mm with the learned skill, %.1f mm with the initial one; "
                   "across-path deviation in the precision segments RMS %.1f vs %.1f mm (max %.1f vs %.1f), in free "
-                  "transport RMS %.1f vs %.1f mm",
+                  "transport RMS %.1f vs %.1f mm; tracking error across the path in the precision segments RMS %.1f "
+                  "vs %.1f mm",
                   sc.sloppy_scope.c_str(), 1e3 * learned.final_error_m, 1e3 * initial.final_error_m,
                   1e3 * learned.precision_deviation_rms_m, 1e3 * initial.precision_deviation_rms_m,
                   1e3 * learned.precision_deviation_max_m, 1e3 * initial.precision_deviation_max_m,
-                  1e3 * learned.free_deviation_rms_m, 1e3 * initial.free_deviation_rms_m);
+                  1e3 * learned.free_deviation_rms_m, 1e3 * initial.free_deviation_rms_m,
+                  1e3 * learned.precision_tracking_across_rms_m, 1e3 * initial.precision_tracking_across_rms_m);
     say(b);
   }
   result.law = r.law;

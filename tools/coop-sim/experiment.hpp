@@ -191,13 +191,18 @@ struct RepetitionResult {
   double max_relative_position_error_m = 0;       ///< whole repetition incl. return and dwell
   double max_relative_orientation_error_deg = 0;
   double min_joint_limit_margin_deg = 0;  ///< smallest distance of a joint to its limit (< 0: beyond)
-  /// The plate's across-path deviation from the skill's path while Cooperating: |[n b]^T (p_a - p_d)| with the
-  /// path frame R_bp = [n b t] at the reference p_d (docs/experiment.md "Disturbance rejection"), RMS and
-  /// largest, in the precision segments and in free transport (where the person's plate projection is).
+  /// The plate's across-path deviation from the skill's path while Cooperating: the distance of p_a from the
+  /// path p_d traced in this repetition (TracedPath, docs/experiment.md "Metrics"), RMS and largest, in the
+  /// precision segments and in free transport (where the person's plate projection is).
   double precision_deviation_rms_m = 0;
   double precision_deviation_max_m = 0;
   double free_deviation_rms_m = 0;
   double free_deviation_max_m = 0;
+  /// The tracking error across the path at the command's point, |[n b]^T (p_a - p_d)| with the law's path
+  /// frame R_bp = [n b t] at p_d, RMS in the same segments: what the across stiffness acts on. Where the
+  /// command lags the plate along a curved path it holds the lag's chord too.
+  double precision_tracking_across_rms_m = 0;
+  double free_tracking_across_rms_m = 0;
   /// The person's force while the robot moves (Cooperating, Adapting) split about the path frame's tangent t:
   /// the integrals of |t . F_h| and |F_h - (t . F_h) t| [N s].
   double human_effort_along_Ns = 0;
@@ -213,6 +218,14 @@ struct YieldResult {
   double hold_back_s_m = 0;     ///< where the plate is then (arc length)
   double stiffness_ratio = 0;   ///< the smallest ratio within 0.2 s of the hold-back start
   std::optional<double> delay_s;  ///< from the hold-back start until the ratio is <= 0.5 (none: never)
+  /// The same over the earlier repetition's stiffness where the hold-back started (one position, fixed)
+  /// rather than where the plate is at each instant (docs/experiment.md "Metrics").
+  double stiffness_ratio_at_start = 0;
+  std::optional<double> delay_at_start_s;
+  /// The control for that reading: the earlier repetition against itself, the smallest ratio of its stiffness
+  /// within 0.2 s after its plate passed the hold-back position over its stiffness there. A robot that did not
+  /// yield at all would show this.
+  double earlier_ratio_at_start = 0;
 };
 
 /// What the law did over the whole run (summary.json's top-level keys, docs/experiment.md "The law's report").

@@ -299,6 +299,9 @@ int main(int argc, char** argv) {
                 100.0 * l.precision_deviation_rms_m / std::max(u.precision_deviation_rms_m, 1e-12),
                 1e3 * l.precision_deviation_max_m, 1e3 * u.precision_deviation_max_m, 1e3 * l.free_deviation_rms_m,
                 1e3 * u.free_deviation_rms_m);
+    std::printf("  tracking error across the path at the command, precision segments: RMS %.1f vs %.1f mm (%.0f %%)\n",
+                1e3 * l.precision_tracking_across_rms_m, 1e3 * u.precision_tracking_across_rms_m,
+                100.0 * l.precision_tracking_across_rms_m / std::max(u.precision_tracking_across_rms_m, 1e-12));
   }
   std::printf("simulated %.1f s in %.1f s wall time (%.1fx real time)\n", result.simulated_s, result.wall_s,
               result.simulated_s / std::max(result.wall_s, 1e-9));

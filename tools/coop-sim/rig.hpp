@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "coop/controller/controller.hpp"
 #include "coop/hal/control_cycle.hpp"
@@ -17,6 +18,7 @@
 #include "coop/hal/sim/scene.hpp"
 #include "coop/tools/run_log.hpp"
 #include "experiment.hpp"
+#include "path_distance.hpp"
 #include "transports.hpp"
 #ifdef COOP_SIM_HAVE_MUJOCO
 #include "coop/hal/sim/mujoco_plant.hpp"
@@ -108,6 +110,7 @@ class Recorder {
       effort_along_ += std::abs(along) * kDt;
       effort_across_ += (rig_.cw_out.force_b - along * t).norm() * kDt;
     }
+    if (o.state == ControllerState::kCooperating) path_.add(o.reference.absolute.p);
     if (o.state == ControllerState::kCooperating && human_active) {
       const double k_across = 0.5 * (o.k_path(0) + o.k_path(1));
       if (coop_ticks_++ % 10 == 0) {
@@ -122,19 +125,20 @@ class Recorder {
       min_rate_ = std::min(min_rate_, double(o.phase_rate_factor));
       tangent_sum_ += o.k_path(2);
       ++tangent_n_;
-      // across-path deviation from the skill's path: the n and b components of p_a - p_d
+      // the tracking error across the path (the n and b components of p_a - p_d); the deviation from the
+      // path is the distance from the traced path, once the repetition has traced all of it (fill)
       const Vec3 e_b = o.task.p_a - o.reference.absolute.p;
       const double across = (o.R_bp.leftCols<2>().transpose() * e_b).norm();
-      if (rig_.cw_out.kind == SegmentKind::kPrecision) {
+      const bool precise = rig_.cw_out.kind == SegmentKind::kPrecision;
+      plate_.push_back({o.task.p_a, precise});
+      if (precise) {
         precise_sum_ += k_across;
         ++precise_n_;
-        precise_dev_sq_ += across * across;
-        precise_dev_max_ = std::max(precise_dev_max_, across);
+        precise_track_sq_ += across * across;
       } else {
         free_sum_ += k_across;
         ++free_n_;
-        free_dev_sq_ += across * across;
-        free_dev_max_ = std::max(free_dev_max_, across);
+        free_track_sq_ += across * across;
       }
       // the final approach: where the person's intention is in the near-goal segment
       if (cw_->config().segments[cw_->segment_at(rig_.cw_out.s_intended_m)].near_goal) {
@@ -181,10 +185,21 @@ class Recorder {
     r.max_relative_position_error_m = max_e_rp_;
     r.max_relative_orientation_error_deg = max_e_rq_deg_;
     r.min_joint_limit_margin_deg = min_margin_deg_;
-    r.precision_deviation_rms_m = precise_n_ ? std::sqrt(precise_dev_sq_ / double(precise_n_)) : 0.0;
-    r.precision_deviation_max_m = precise_dev_max_;
-    r.free_deviation_rms_m = free_n_ ? std::sqrt(free_dev_sq_ / double(free_n_)) : 0.0;
-    r.free_deviation_max_m = free_dev_max_;
+    TracedPath path = path_;
+    path.close();
+    double precise_sq = 0, free_sq = 0, precise_max = 0, free_max = 0;
+    for (const PlateSample& x : plate_) {
+      const double d = path.distance(x.p_a);
+      (x.precise ? precise_sq : free_sq) += d * d;
+      double& largest = x.precise ? precise_max : free_max;
+      largest = std::max(largest, d);
+    }
+    r.precision_deviation_rms_m = precise_n_ ? std::sqrt(precise_sq / double(precise_n_)) : 0.0;
+    r.precision_deviation_max_m = precise_max;
+    r.free_deviation_rms_m = free_n_ ? std::sqrt(free_sq / double(free_n_)) : 0.0;
+    r.free_deviation_max_m = free_max;
+    r.precision_tracking_across_rms_m = precise_n_ ? std::sqrt(precise_track_sq_ / double(precise_n_)) : 0.0;
+    r.free_tracking_across_rms_m = free_n_ ? std::sqrt(free_track_sq_ / double(free_n_)) : 0.0;
     r.human_effort_along_Ns = effort_along_;
     r.human_effort_across_Ns = effort_across_;
     r.stiffness_profile = profile_;
@@ -203,7 +218,13 @@ class Recorder {
   double effort_along_ = 0, effort_across_ = 0;
   std::uint64_t coop_ticks_ = 0;
   std::vector<StiffnessSample> profile_;
-  double precise_dev_sq_ = 0, free_dev_sq_ = 0, precise_dev_max_ = 0, free_dev_max_ = 0;
+  struct PlateSample {
+    Vec3 p_a;
+    bool precise;
+  };
+  std::vector<PlateSample> plate_;  // p_a while Cooperating with the person, and the kind of segment there
+  TracedPath path_;                 // p_d while Cooperating: the skill's path as this repetition traced it
+  double precise_track_sq_ = 0, free_track_sq_ = 0;
   double min_approach_ = INFINITY;
   double max_e_rp_ = 0, max_e_rq_deg_ = 0;
   double min_margin_deg_ = INFINITY;

@@ -29,6 +29,18 @@ nlohmann::json number_or_null(bool has, double value) { return has ? nlohmann::j
 
 double at(const nlohmann::json& j, const char* key) { return j.at(key).get<double>(); }
 
+/// learned / unlearned of a sloppy pair {learned, unlearned}; null unless both are numbers and unlearned > 0.
+nlohmann::json learned_over_unlearned(const nlohmann::json& pair) {
+  const bool both = pair.at("learned").is_number() && pair.at("unlearned").is_number();
+  const bool has = both && pair.at("unlearned").get<double>() > 0;
+  return number_or_null(has, has ? pair.at("learned").get<double>() / pair.at("unlearned").get<double>() : 0);
+}
+
+/// j[key] when j is an object that has it, else null (summaries written before the key existed).
+nlohmann::json field_or_null(const nlohmann::json& j, const char* key) {
+  return j.is_object() && j.contains(key) ? j.at(key) : nlohmann::json(nullptr);
+}
+
 }  // namespace
 
 bool parse_seeds(const std::string& spec, std::vector<std::uint64_t>& seeds, std::string& error) {
@@ -89,9 +101,9 @@ nlohmann::json target_metrics(const nlohmann::json& summary) {
   const bool sloppy = dev.at("learned").is_number() && dev.at("unlearned").is_number();
   m["sloppy_deviation_learned_m"] = sloppy ? dev.at("learned") : nlohmann::json(nullptr);
   m["sloppy_deviation_unlearned_m"] = sloppy ? dev.at("unlearned") : nlohmann::json(nullptr);
-  m["sloppy_deviation_ratio"] =
-      number_or_null(sloppy && dev.at("unlearned").get<double>() > 0,
-                     sloppy ? dev.at("learned").get<double>() / std::max(dev.at("unlearned").get<double>(), 1e-12) : 0);
+  m["sloppy_deviation_ratio"] = learned_over_unlearned(dev);
+  const nlohmann::json track = field_or_null(summary, "sloppy_precision_tracking_across_rms_m");
+  m["sloppy_tracking_across_ratio"] = track.is_null() ? nlohmann::json(nullptr) : learned_over_unlearned(track);
   if (!moved.empty()) {
     double best = at(*moved.front(), "final_error_m");
     if (moved.size() > 1) best = std::min(best, at(*moved[1], "final_error_m"));
@@ -113,6 +125,9 @@ nlohmann::json target_metrics(const nlohmann::json& summary) {
   const nlohmann::json y = summary.value("yield_after_displacement", nlohmann::json(nullptr));
   m["yield_stiffness_ratio"] = y.is_object() ? y.at("stiffness_ratio") : nlohmann::json(nullptr);
   m["yield_delay_s"] = y.is_object() ? y.at("delay_s") : nlohmann::json(nullptr);
+  m["yield_stiffness_ratio_at_start"] = field_or_null(y, "stiffness_ratio_at_start");
+  m["yield_earlier_ratio_at_start"] = field_or_null(y, "earlier_ratio_at_start");
+  m["yield_delay_at_start_s"] = field_or_null(y, "delay_at_start_s");
   m["relearn_repetitions"] = summary.at("relearn_repetitions");
   return m;
 }
