@@ -442,3 +442,53 @@ TEST(Controller, OrientationVarianceAdaptsTheRotationalStiffnessWhenEnabled) {
     }
   }
 }
+
+// Past the demonstration's phase range (Adapting, x < exp(-alpha_x)) the relative DMP has nothing left to
+// replay: the relative reference holds where the replay ended, at rest, while the absolute one finishes its
+// motion. The same relative DMP, stepped on from there, keeps moving (its last kernels' forcing term): the hold is
+// what keeps the hands' relative pose, not a DMP that happens to be at rest.
+TEST(Controller, TheRelativeReferenceHoldsPastTheDemonstrationsPhaseRange) {
+  auto r = make_rig();
+  demonstrate(*r);
+  go_back(*r);
+  const CartesianDmp relative = r->controller.skill().relative;
+  const double x_end = std::exp(-relative.gains.alpha_x);
+  bool adapting = false;
+  int adapting_ticks = 0;
+  Vec3 p_r_held = Vec3::Zero();
+  Quat q_r_held = Quat::Identity();
+  double p_r_moved = 0, q_r_moved = 0, v_r_max = 0, x_first = 0;
+  (void)cooperate(*r, [&](Rig& rr) {
+    if (rr.out.state == ControllerState::kAdapting) {
+      const TaskReference& rel = rr.out.reference.relative;
+      if (!adapting) {
+        adapting = true;
+        p_r_held = rel.p;
+        q_r_held = rel.q;
+        x_first = rr.out.x;
+      }
+      ++adapting_ticks;
+      p_r_moved = std::max(p_r_moved, (rel.p - p_r_held).norm());
+      q_r_moved = std::max(q_r_moved, (rel.q.coeffs() - q_r_held.coeffs()).norm());
+      v_r_max = std::max({v_r_max, rel.v.norm(), rel.a.norm(), rel.w.norm(), rel.w_dot.norm()});
+    }
+    return Vec3::Zero();
+  });
+  CHECK(adapting);
+  CHECK(adapting_ticks > 50);
+  CHECK(x_first < x_end);
+  DOUBLES_EQUAL(0.0, p_r_moved, 1e-15);
+  DOUBLES_EQUAL(0.0, q_r_moved, 1e-15);
+  DOUBLES_EQUAL(0.0, v_r_max, 1e-15);
+  // the relative DMP itself, replayed from x = 1 to the end of its range and then on for as long as Adapting lasted
+  DmpState s;
+  dmp_start(relative, s);
+  DmpOutput o;
+  while (s.x >= x_end) CHECK(ok(dmp_step(relative, s, config::kControlPeriod_s, SpeedCommand::override_nu(1), o)));
+  const Vec3 p_end = o.p;
+  for (int i = 0; i < adapting_ticks; ++i)
+    CHECK(ok(dmp_step(relative, s, config::kControlPeriod_s, SpeedCommand::override_nu(1), o)));
+  printf("relative DMP past its range: %.3g m in %d ticks; the reference held to %.1g m\n", (o.p - p_end).norm(),
+         adapting_ticks, p_r_moved);
+  CHECK((o.p - p_end).norm() > 1e-7);
+}

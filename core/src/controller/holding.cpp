@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include "steps.hpp"
 
 namespace coop::controller_step {
@@ -62,7 +64,19 @@ Status step_dmps(const ControllerModel& m, ControllerData& d, Scalar nu) noexcep
   const Scalar dt = m.params.control.dt;
   Status s = dmp_step(r.absolute, r.absolute_state, dt, SpeedCommand::override_nu(nu), r.absolute_out);
   if (!ok(s)) return s;
-  // The relative DMP runs on the same phase: same tau, alpha_x and nu (it is replayed, not adapted).
+  // The relative DMP runs on the same phase: same tau, alpha_x and nu (it is replayed, not adapted). Past the
+  // demonstration's phase range, x < exp(-alpha_x) (Adapting), nothing demonstrated is left to replay: the
+  // forcing term of the last kernels, fitted to the demonstration's final samples, would carry the reference on
+  // (in one measured skill 1.2 mm between the hands within 2 s, the object squeezed by K_rp times that). The
+  // relative reference holds where the replay ended, at rest.
+  if (r.relative_state.x < std::exp(-r.relative.gains.alpha_x)) {
+    DmpOutput& o = r.relative_out;
+    o.v.setZero();
+    o.a.setZero();
+    o.omega.setZero();
+    o.omega_dot.setZero();
+    return Status::kOk;
+  }
   return dmp_step(r.relative, r.relative_state, dt, SpeedCommand::override_nu(nu), r.relative_out);
 }
 
