@@ -93,6 +93,7 @@ void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
     a.command = c;
     a.cycle = cycle;
     a.state_before = controller_.state();
+    for (std::size_t i = 0; i < kArms; ++i) a.arm[i] = cycle_.state().arm[i].status;
     switch (c) {
       case LoopCommand::kStartDemonstration: a.status = controller_.start_demonstration(); break;
       case LoopCommand::kStopDemonstration: a.status = controller_.stop_demonstration(); break;
@@ -109,7 +110,7 @@ void RealTimeLoop::apply_commands(std::uint64_t cycle) noexcept {
           break;
         }
         bool stopped = false;
-        for (const ArmMeasurement& arm : cycle_.state().arm) stopped = stopped || arm.status == ArmStatus::kFault;
+        for (const ArmStatus link : a.arm) stopped = stopped || link == ArmStatus::kFault;
         reenable_after_write_ = stopped;
         clear_pending_ = true;
         clear_deadline_ = cycle + kClearCycles;

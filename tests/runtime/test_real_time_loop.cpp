@@ -185,6 +185,8 @@ TEST(RealTimeLoop, CommandsAreAnsweredInOrderEveryCycleIsRecordedAndTheLoopNever
   a = next_answer(loop);
   CHECK(a.command == LoopCommand::kStartDemonstration);
   CHECK(ok(a.status));
+  // the answer carries the arms' links of the cycle it was applied in (a demonstration starts on commanding arms)
+  CHECK(a.arm[0] == ArmStatus::kCommanding && a.arm[1] == ArmStatus::kCommanding);
   run_for(500);
   CHECK(loop.post(LoopCommand::kStopDemonstration));
   a = next_answer(loop);

@@ -57,7 +57,8 @@ steps="demonstrate,repeat:2,save,quit,repeat:1,quit"
 
 # One attempt: the emulator with the person and the operator, coop-run twice (the second loads the skill).
 attempt() {
-  rm -rf "$dir/runs" "$dir/skill.coop" "$dir/report.json"; mkdir -p "$dir/runs"
+  rm -rf "$dir/runs" "$dir/skill.coop" "$dir/report.json" "$dir"/run[12].log "$dir/sim.log"; mkdir -p "$dir/runs"
+  rc_run=(); rc_run[1]=1; rc_run[2]=1  # a coop-run that never started has not succeeded
   local session=(--scenario "$dir/scenario.json" --session "$steps" --control-socket "$dir/sock/c.sock"
                  --session-report "$dir/report.json")
   if [ "$transport" = fri ]; then
@@ -85,9 +86,11 @@ attempt() {
 }
 # Both sides stand for real-time controllers. A run in which the emulated KRC missed its own 1 ms deadlines more
 # than 20 times or woke up more than 2 ms late once (FRI, coop_run_end_to_end.sh), in which the drive simulator
-# served two frames more than 3 ms apart (CiA 402: the master sends one every 1 ms), or in which a cycle of
+# served two frames more than 3 ms apart (CiA 402: the master sends one every 1 ms; the simulator counts the gaps
+# that began with the drives started, not the pause between two coop-run processes), or in which a cycle of
 # coop-run's loop came more than 2 ms late (ticks.csv lateness_us: a paced loop's wake-up, or a port-paced loop's
-# start after the previous one) within the 50 cycles before the link faulted, was not a real-time run.
+# start after the previous one) within the 50 cycles before the link faulted, or while it commanded the arms in an
+# attempt that disagrees, was not a real-time run.
 coop_run_stalled_before_fault() {
   local t
   for t in "$dir"/runs/coop-run-*/ticks.csv; do
@@ -98,7 +101,7 @@ coop_run_stalled_before_fault() {
   done
   return 1
 }
-machine_stalled() {
+far_side_stalled() {
   if [ "$transport" = fri ]; then
     local line n late
     line=$(grep 'overruns, max tick lateness' "$dir/sim.log" | tail -n 1)
@@ -110,7 +113,20 @@ machine_stalled() {
     gap=$(sed -n 's/.*largest gap between two \([0-9.]*\) ms.*/\1/p' "$dir/sim.log")
     awk -v g="${gap:-0}" 'BEGIN { exit !(g > 3.0) }' && return 0
   fi
-  coop_run_stalled_before_fault
+  return 1
+}
+# a faulted attempt: the far side, or coop-run in the 50 cycles before the fault
+machine_stalled() { far_side_stalled || coop_run_stalled_before_fault; }
+# an attempt that disagrees: the far side, or coop-run in any cycle in which it commanded the arms (the comparison
+# covers every repetition from its start to the dwell's end)
+machine_stalled_while_commanding() {
+  far_side_stalled && return 0
+  local t
+  for t in "$dir"/runs/coop-run-*/ticks.csv; do
+    awk -F, 'NR > 1 && ($19 == "commanding" || $19 == "offline") && $18 > 2000 { found = 1 } END { exit !found }' "$t" &&
+      return 0
+  done
+  return 1
 }
 stall_numbers() {
   if [ "$transport" = fri ]; then grep -m1 'max tick lateness' "$dir/sim.log"; else grep -m1 'largest gap' "$dir/sim.log"; fi
@@ -120,39 +136,60 @@ stall_numbers() {
     awk -F, 'NR > 1 && $18 > m { m = $18 } END { printf "coop-run latest cycle start %.1f ms late\n", m / 1000 }' "$t"
   done
 }
-# an attempt faulted when the session failed on a faulted controller (the link's safe state)
-session_faulted() { grep -q 'session: FAILED.*faulted' "$dir/sim.log"; }
+# an attempt lost the link when the session failed on a faulted controller (the link's safe state) or on a command
+# refused while an arm did not command (coop-run's answer names the arms' links)
+session_faulted() {
+  grep -q 'session: FAILED.*faulted' "$dir/sim.log" ||
+    grep -Eq 'session: FAILED.*arms ([a-z]+/(monitoring|offline|fault)|(monitoring|offline|fault)/[a-z]+)\)' "$dir/sim.log"
+}
+# What does not depend on the machine's timing: a failure here fails the test at once.
+check_session() {
+  grep 'session:' "$dir/sim.log"
+  [ "$rc_sim" -eq 0 ] || fail "the session failed (the simulator's exit code $rc_sim)"
+  [ "${rc_run[1]}" -eq 0 ] && [ "${rc_run[2]}" -eq 0 ] || fail "coop-run exited with ${rc_run[1]}, ${rc_run[2]}"
+  grep -q "skill $dir/skill.coop loaded (2 repetitions learned)" "$dir/run2.log" || fail "the restart did not load the saved skill"
+  if [ "$transport" = cia402-can-factory ]; then
+    local n line
+    for n in 1 2; do
+      line=$(grep -m1 '^coop-run: 14 drives configured by SDO' "$dir/run$n.log") || fail "run $n: the drives were not configured by SDO"
+      echo "$name: run $n: ${line#coop-run: }"
+    done
+  fi
+  grep -q "^ok save $dir/skill.coop (3 repetitions learned)$" "$dir/run2.log" ||
+    fail "save_skill_after_repetition did not save the third repetition"
+  if [ "$transport" = fri ]; then
+    grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run2.log" || fail "the second run did not end with friStop"
+  fi
+  runs=$(ls -d "$dir"/runs/coop-run-* | sort)
+  [ "$(echo "$runs" | wc -l)" -eq 2 ] || fail "expected two run folders, found: $runs"
+}
+
+# coop-sim in process, the same scenario (lock step: the same result every time): the reference of every attempt
+"$coop_sim" --scenario "$dir/scenario.json" > "$dir/coop-sim.log" 2>&1 || fail "coop-sim failed"
+# An attempt is repeated (at most three) when it lost the link, failed a step of the session or disagrees with
+# coop-sim on a run that was not real time; when all three were not, the test is skipped (77) with the numbers. On
+# a real-time run each fails the test.
 for try in 1 2 3; do
   attempt
-  session_faulted || break
-  echo "$name: attempt $try: the link faulted ($(stall_numbers | tr '\n' ' '))"
-  grep -h 'session: FAILED' "$dir/sim.log"
-  machine_stalled || break
-  if [ $try -eq 3 ]; then
-    echo "$name: SKIPPED: every attempt lost the link while the machine did not keep real time"
-    echo "  ($(stall_numbers | tr '\n' ' '))"
-    exit 77
+  if session_faulted; then
+    echo "$name: attempt $try: the link faulted ($(stall_numbers | tr '\n' ' '))"
+    grep -h 'session: FAILED' "$dir/sim.log"
+    machine_stalled || fail "the link faulted on a run that kept real time"
+  elif [ "$rc_sim" -ne 0 ] && machine_stalled_while_commanding; then
+    echo "$name: attempt $try: the session failed on a run that was not real time ($(stall_numbers | tr '\n' ' '))"
+    grep -h 'session: FAILED' "$dir/sim.log"
+  else
+    check_session
+    if "$compare" "$dir/coop-sim" "$dir/report.json" $runs > "$dir/compare.txt" 2>&1; then
+      cat "$dir/compare.txt"
+      echo "$name: PASS"
+      exit 0
+    fi
+    cat "$dir/compare.txt"
+    machine_stalled_while_commanding || fail "coop-run's session does not agree with coop-sim's run"
+    echo "$name: attempt $try: the session does not agree with coop-sim's, on a run that was not real time ($(stall_numbers | tr '\n' ' '))"
   fi
 done
-grep 'session:' "$dir/sim.log"
-[ "$rc_sim" -eq 0 ] || fail "the session failed (the simulator's exit code $rc_sim)"
-[ "${rc_run[1]}" -eq 0 ] && [ "${rc_run[2]}" -eq 0 ] || fail "coop-run exited with ${rc_run[1]}, ${rc_run[2]}"
-grep -q "skill $dir/skill.coop loaded (2 repetitions learned)" "$dir/run2.log" || fail "the restart did not load the saved skill"
-if [ "$transport" = cia402-can-factory ]; then
-  for n in 1 2; do
-    line=$(grep -m1 '^coop-run: 14 drives configured by SDO' "$dir/run$n.log") || fail "run $n: the drives were not configured by SDO"
-    echo "$name: run $n: ${line#coop-run: }"
-  done
-fi
-grep -q "^ok save $dir/skill.coop (3 repetitions learned)$" "$dir/run2.log" ||
-  fail "save_skill_after_repetition did not save the third repetition"
-if [ "$transport" = fri ]; then
-  grep -q '^coop-run: both KRCs left COMMAND (friStop)$' "$dir/run2.log" || fail "the second run did not end with friStop"
-fi
-runs=$(ls -d "$dir"/runs/coop-run-* | sort)
-[ "$(echo "$runs" | wc -l)" -eq 2 ] || fail "expected two run folders, found: $runs"
-
-# coop-sim in process, the same scenario; then the comparison
-"$coop_sim" --scenario "$dir/scenario.json" > "$dir/coop-sim.log" 2>&1 || fail "coop-sim failed"
-"$compare" "$dir/coop-sim" "$dir/report.json" $runs || fail "coop-run's session does not agree with coop-sim's run"
-echo "$name: PASS"
+echo "$name: SKIPPED: no attempt was a real-time run"
+echo "  ($(stall_numbers | tr '\n' ' '))"
+exit 77

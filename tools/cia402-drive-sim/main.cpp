@@ -346,9 +346,17 @@ int serve(int argc, char** argv, const char* what) {
   // Serve until the end or the session's end. The master sends a frame every cycle: a longer gap between two
   // frames served in the cyclic exchange means that one of the two processes did not run in time (printed at
   // the end; the end-to-end tests read it). A carrier error ends the run with 1 unless carrier_error_ok() says it is harmless.
+  // A gap counts when it began with a drive out of switch on disabled: the master has started the drives. The
+  // pause between one master's quit (quick stop, disable voltage) and the next master's start is no stall.
+  auto master_started_drives = [&] {
+    for (std::size_t i = 0; i < cia402::kDrives; ++i)
+      if (drives.device(i).state() != cia402::DriveState::kSwitchOnDisabled) return true;
+    return false;
+  };
   auto serve_frames = [&](auto& sim, auto carrier_error_ok) {
     std::uint64_t frames = 0;
     std::int64_t last_frame_ns = 0, max_gap_ns = 0;
+    bool counting = false;
     int rc = 0;
     while (tools::monotonic_ns() < end && !session_over() && !g_terminate) {
       if (sim.poll(10'000'000) == Status::kWrongState && !carrier_error_ok()) {
@@ -360,8 +368,9 @@ int serve(int argc, char** argv, const char* what) {
         frames = sim.frames_in();
         if (drives.cycles() > 0) {
           const std::int64_t now = tools::monotonic_ns();
-          if (last_frame_ns > 0 && now - last_frame_ns > max_gap_ns) max_gap_ns = now - last_frame_ns;
+          if (counting && now - last_frame_ns > max_gap_ns) max_gap_ns = now - last_frame_ns;
           last_frame_ns = now;
+          counting = master_started_drives();
         }
       }
     }

@@ -218,7 +218,8 @@ struct Program {
       LoopAnswer a;
       if (!run_command(e.command, a)) return std::string("error ") + e.word + ": the loop did not answer";
       if (ok(a.status)) return std::string("ok ") + e.word;
-      return std::string("error ") + e.word + ": " + to_string(a.status) + " (state " + to_string(a.state_before) + ")";
+      return std::string("error ") + e.word + ": " + to_string(a.status) + " (state " + to_string(a.state_before) +
+             ", arms " + to_string(a.arm[0]) + "/" + to_string(a.arm[1]) + ")";
     }
     return "error: unknown command '" + line + "' (" + kHelp + ")";
   }

@@ -56,6 +56,8 @@ struct LoopAnswer {
   LoopCommand command = LoopCommand::kAbort;
   Status status = Status::kOk;
   ControllerState state_before = ControllerState::kIdle;
+  /// The arms' links in the cycle it was applied (a start refused with kNotReady: which arm does not command)
+  ArmStatus arm[kArms] = {ArmStatus::kOffline, ArmStatus::kOffline};
   std::uint64_t cycle = 0;  ///< the cycle before which it was applied
 };
 
