@@ -91,15 +91,17 @@ attempt() {
 # coop-run's loop came more than 2 ms late (ticks.csv lateness_us: a paced loop's wake-up, or a port-paced loop's
 # start after the previous one) within the 50 cycles before the link faulted, or while it commanded the arms in an
 # attempt that disagrees, was not a real-time run.
-coop_run_stalled_before_fault() {
+# true when the awk program (exit 0: found) finds it in one of coop-run's ticks.csv ($18 lateness_us, $19 and $20
+# the arms' links)
+in_coop_run_ticks() {
   local t
-  for t in "$dir"/runs/coop-run-*/ticks.csv; do
-    awk -F, 'NR > 1 { late[NR] = $18 }
-             NR > 1 && !f && ($19 == "fault" || $20 == "fault") { f = NR }
-             END { if (!f) exit 1; for (i = f - 50; i <= f; i++) if ((i in late) && late[i] > 2000) exit 0; exit 1 }' "$t" &&
-      return 0
-  done
+  for t in "$dir"/runs/coop-run-*/ticks.csv; do awk -F, "$1" "$t" && return 0; done
   return 1
+}
+coop_run_stalled_before_fault() {
+  in_coop_run_ticks 'NR > 1 { late[NR] = $18 }
+                     NR > 1 && !f && ($19 == "fault" || $20 == "fault") { f = NR }
+                     END { if (!f) exit 1; for (i = f - 50; i <= f; i++) if ((i in late) && late[i] > 2000) exit 0; exit 1 }'
 }
 far_side_stalled() {
   if [ "$transport" = fri ]; then
@@ -120,13 +122,8 @@ machine_stalled() { far_side_stalled || coop_run_stalled_before_fault; }
 # an attempt that disagrees: the far side, or coop-run in any cycle in which it commanded the arms (the comparison
 # covers every repetition from its start to the dwell's end)
 machine_stalled_while_commanding() {
-  far_side_stalled && return 0
-  local t
-  for t in "$dir"/runs/coop-run-*/ticks.csv; do
-    awk -F, 'NR > 1 && ($19 == "commanding" || $19 == "offline") && $18 > 2000 { found = 1 } END { exit !found }' "$t" &&
-      return 0
-  done
-  return 1
+  far_side_stalled ||
+    in_coop_run_ticks 'NR > 1 && ($19 == "commanding" || $19 == "offline") && $18 > 2000 { found = 1 } END { exit !found }'
 }
 stall_numbers() {
   if [ "$transport" = fri ]; then grep -m1 'max tick lateness' "$dir/sim.log"; else grep -m1 'largest gap' "$dir/sim.log"; fi

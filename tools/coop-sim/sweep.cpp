@@ -29,9 +29,11 @@ nlohmann::json number_or_null(bool has, double value) { return has ? nlohmann::j
 
 double at(const nlohmann::json& j, const char* key) { return j.at(key).get<double>(); }
 
-/// learned / unlearned of a sloppy pair {learned, unlearned}; null unless both are numbers and unlearned > 0.
+/// learned / unlearned of a sloppy pair {learned, unlearned}; null unless it is such a pair of numbers and
+/// unlearned > 0 (null too for a summary written before the pair existed).
 nlohmann::json learned_over_unlearned(const nlohmann::json& pair) {
-  const bool both = pair.at("learned").is_number() && pair.at("unlearned").is_number();
+  const bool both = pair.is_object() && pair.value("learned", nlohmann::json()).is_number() &&
+                    pair.value("unlearned", nlohmann::json()).is_number();
   const bool has = both && pair.at("unlearned").get<double>() > 0;
   return number_or_null(has, has ? pair.at("learned").get<double>() / pair.at("unlearned").get<double>() : 0);
 }
@@ -102,8 +104,7 @@ nlohmann::json target_metrics(const nlohmann::json& summary) {
   m["sloppy_deviation_learned_m"] = sloppy ? dev.at("learned") : nlohmann::json(nullptr);
   m["sloppy_deviation_unlearned_m"] = sloppy ? dev.at("unlearned") : nlohmann::json(nullptr);
   m["sloppy_deviation_ratio"] = learned_over_unlearned(dev);
-  const nlohmann::json track = field_or_null(summary, "sloppy_precision_tracking_across_rms_m");
-  m["sloppy_tracking_across_ratio"] = track.is_null() ? nlohmann::json(nullptr) : learned_over_unlearned(track);
+  m["sloppy_tracking_across_ratio"] = learned_over_unlearned(field_or_null(summary, "sloppy_precision_tracking_across_rms_m"));
   if (!moved.empty()) {
     double best = at(*moved.front(), "final_error_m");
     if (moved.size() > 1) best = std::min(best, at(*moved[1], "final_error_m"));
@@ -123,8 +124,8 @@ nlohmann::json target_metrics(const nlohmann::json& summary) {
                                 ? nlohmann::json(at(last, "human_effort_along_Ns") / at(first, "human_effort_along_Ns"))
                                 : nlohmann::json(nullptr);
   const nlohmann::json y = summary.value("yield_after_displacement", nlohmann::json(nullptr));
-  m["yield_stiffness_ratio"] = y.is_object() ? y.at("stiffness_ratio") : nlohmann::json(nullptr);
-  m["yield_delay_s"] = y.is_object() ? y.at("delay_s") : nlohmann::json(nullptr);
+  m["yield_stiffness_ratio"] = field_or_null(y, "stiffness_ratio");
+  m["yield_delay_s"] = field_or_null(y, "delay_s");
   m["yield_stiffness_ratio_at_start"] = field_or_null(y, "stiffness_ratio_at_start");
   m["yield_earlier_ratio_at_start"] = field_or_null(y, "earlier_ratio_at_start");
   m["yield_delay_at_start_s"] = field_or_null(y, "delay_at_start_s");
